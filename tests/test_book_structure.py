@@ -80,3 +80,13 @@ def test_notebook_key_numbers_are_compared(name):
     for cell in checked:
         assert cell.outputs, f"{name}: checked cell has no stored output (refresh the notebook):\n{cell.source[:200]}"
         assert cell.execution_count is not None, f"{name}: checked cell stored without an execution count"
+
+
+def test_ci_runs_the_readmes_test_command():
+    """.ci/run calls the README's test command verbatim, and that command makes its own venv (PEP 668)."""
+    readme = (ROOT / "README.md").read_text()
+    commands = [line.strip() for line in readme.splitlines() if line.strip().endswith("&& pytest")]
+    assert commands, "README has no test command ending in '&& pytest'"
+    assert "venv" in commands[0], "the README's test command must create a virtual environment"
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert commands[0] in ci.splitlines(), f"{commands[0]!r} is not a line of .ci/run"
