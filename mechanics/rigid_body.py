@@ -312,3 +312,78 @@ def polhode(I1, I2, I3, omega0, *, n_points: int = 400, t_max=None, **options) -
     options.setdefault("atol", 1e-12)
     t = np.linspace(0.0, t_max, int(n_points))
     return simulate(body.rhs, w0, (0.0, t_max), t_eval=t, **options).y
+
+
+def polhode_start(I1, I2, I3, energy, L) -> np.ndarray:
+    """A body angular velocity on the polhode of given kinetic energy and angular momentum.
+
+    The polhode of a torque-free body with kinetic energy ``E`` and ``|L| = L`` is the
+    intersection of the energy ellipsoid ``sum I_a w_a^2 = 2 E`` with the momentum ellipsoid
+    ``sum I_a^2 w_a^2 = L^2``. With the moments sorted ``Ia <= Ib <= Ic`` and ``D = L^2 / (2 E)``,
+    every polhode crosses the principal plane that contains the intermediate axis ``b`` and the
+    axis it circles; this function returns that crossing point:
+
+    * ``D > Ib`` (the polhode circles the ``c`` axis): ``w_a = 0``,
+      ``w_b^2 = 2 E (Ic - D) / (Ib (Ic - Ib))``, ``w_c^2 = 2 E (D - Ib) / (Ic (Ic - Ib))``;
+    * ``D < Ib`` (it circles the ``a`` axis): ``w_c = 0``,
+      ``w_a^2 = 2 E (Ib - D) / (Ia (Ib - Ia))``, ``w_b^2 = 2 E (D - Ia) / (Ib (Ib - Ia))``;
+    * ``D = Ib`` (the separatrix, to rounding): the intermediate axis itself, ``w = (0, sqrt(2 E / Ib), 0)``,
+      a steady rotation.
+
+    These follow from subtracting ``Ib`` times the energy equation from the momentum equation.
+    Both returned components are non-negative; the opposite point ``-w`` lies on the mirror
+    polhode (the same ``E`` and ``L``). Integrating Euler's equations from it traces the whole
+    polhode (:func:`polhode`).
+
+    Parameters
+    ----------
+    I1, I2, I3 : float
+        Principal moments in kg m^2 (any order, obeying the triangle inequalities); the result is
+        returned in the same order.
+    energy : float
+        Kinetic energy ``E > 0`` in J.
+    L : float
+        Magnitude of the angular momentum in kg m^2/s, with ``2 E Imin <= L^2 <= 2 E Imax``.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Body components ``(w1, w2, w3)`` of the angular velocity in rad/s.
+
+    Raises
+    ------
+    ValueError
+        For unphysical moments, ``energy <= 0``, ``L <= 0``, or ``L^2`` outside ``[2 E Imin, 2 E Imax]``.
+
+    Examples
+    --------
+    >>> w = polhode_start(1.0, 2.0, 3.0, 1.0, 2.2)          # L^2/(2E) = 2.42 > I2: circles e3
+    >>> bool(w[0] == 0.0), round(float(w @ np.diag([1.0, 2.0, 3.0]) @ w), 12)
+    (True, 2.0)
+    """
+    I = np.array(check_principal_moments(I1, I2, I3))
+    E = positive("energy", energy)
+    D = positive("L", L) ** 2 / (2 * E)
+    order = np.argsort(I, kind="stable")
+    Ia, Ib, Ic = I[order]
+    tol = 1e-12 * D
+    if D < Ia - tol or D > Ic + tol:
+        raise ValueError(f"L^2 = {2 * E * D:g} must lie in [2 E Imin, 2 E Imax] = [{2 * E * Ia:g}, {2 * E * Ic:g}]")
+    D = min(max(D, Ia), Ic)
+    if abs(D - Ib) <= 4 * np.finfo(float).eps * D:      # on the separatrix to rounding
+        D = Ib
+    w_sorted = np.zeros(3)
+    if D > Ib:
+        w_sorted[1] = np.sqrt(2 * E * (Ic - D) / (Ib * (Ic - Ib)))
+        w_sorted[2] = np.sqrt(2 * E * (D - Ib) / (Ic * (Ic - Ib)))
+    elif D < Ib:
+        w_sorted[0] = np.sqrt(2 * E * (Ib - D) / (Ia * (Ib - Ia)))
+        w_sorted[1] = np.sqrt(2 * E * (D - Ia) / (Ib * (Ib - Ia)))
+    else:
+        w_sorted[1] = np.sqrt(2 * E / Ib)
+    w = np.empty(3)
+    w[order] = w_sorted
+    return w
+
+
+__all__ += ["polhode_start"]

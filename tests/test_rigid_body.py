@@ -5,7 +5,7 @@ import pytest
 
 from mechanics.integrate import Trajectory
 from mechanics.rigid_body import (FreeRigidBody, energy_ellipsoid, euler_matrix, free_top_period,
-                                  intermediate_axis_flip_period, polhode, quaternion_to_matrix)
+                                  intermediate_axis_flip_period, polhode, polhode_start, quaternion_to_matrix)
 
 BOOK = (1.0, 2.0, 3.0)
 
@@ -163,3 +163,48 @@ def test_period_near_the_separatrix_grows_like_the_log_of_the_error():
     np.testing.assert_allclose(np.diff(T), 4 * np.log(100) / k, rtol=1e-8)
     assert np.isfinite(T[-1])
     assert intermediate_axis_flip_period(1.0, 1.0, 1.0, [1.0, 2.0, 3.0]) == np.inf    # spherical top
+
+
+@pytest.mark.parametrize("D", [1.05, 1.6, 1.999, 2.0, 2.001, 2.5, 2.95])
+def test_polhode_start_lies_on_both_ellipsoids_and_its_polhode_closes(D):
+    I = np.array(BOOK)
+    E = 0.7
+    L = np.sqrt(2 * E * D)
+    w = polhode_start(*I, E, L)
+    assert np.sum(I * w**2) == pytest.approx(2 * E, rel=1e-13)           # energy ellipsoid
+    assert np.sum(I**2 * w**2) == pytest.approx(L**2, rel=1e-13)         # momentum ellipsoid
+    # the crossing point lies on the principal plane of e2 and the axis the polhode circles
+    if D > 2.0:
+        assert w[0] == 0.0 and w[1] > 0 and w[2] > 0
+    elif D < 2.0:
+        assert w[2] == 0.0 and w[0] > 0 and w[1] > 0
+    else:
+        np.testing.assert_allclose(w, [0, np.sqrt(2 * E / 2.0), 0])       # the separatrix: steady spin about e2
+        return
+    # Euler's equations from it stay on the level set and return after the exact period
+    p = polhode(*I, w, n_points=200)
+    np.testing.assert_allclose(I @ p**2, 2 * E, rtol=1e-8)
+    np.testing.assert_allclose(p[:, -1], w, atol=1e-6 * np.linalg.norm(w))
+
+
+def test_polhode_start_keeps_the_order_of_the_moments():
+    # moments given in the order (largest, smallest, intermediate): same point, permuted
+    E, L = 0.7, np.sqrt(2 * 0.7 * 2.5)
+    w_sorted = polhode_start(1.0, 2.0, 3.0, E, L)
+    w_perm = polhode_start(3.0, 1.0, 2.0, E, L)
+    np.testing.assert_allclose(w_perm, w_sorted[[2, 0, 1]])
+    # the symmetric top (I1 = I2): a cone of half-angle atan(I3 w3 / (I1 w_perp)) about e3
+    w = polhode_start(1.0, 1.0, 1.5, 1.0, np.sqrt(2 * 1.0 * 1.2))
+    assert np.sum([1.0, 1.0, 1.5] * w**2) == pytest.approx(2.0)
+    assert np.sum(np.array([1.0, 1.0, 1.5]) ** 2 * w**2) == pytest.approx(2.4)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(energy=1.0, L=np.sqrt(2 * 0.9)), "L\\^2"),       # below 2 E Imin
+    (dict(energy=1.0, L=np.sqrt(2 * 3.1)), "L\\^2"),       # above 2 E Imax
+    (dict(energy=-1.0, L=1.0), "energy"),
+    (dict(energy=1.0, L=0.0), "L"),
+])
+def test_polhode_start_rejects_impossible_levels(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        polhode_start(*BOOK, **kwargs)
