@@ -359,6 +359,20 @@ _JSHTML_FONT_AWESOME = re.compile(
     r"<link\b[^>]*href=[\"']https?://[^\"']*/font-awesome/[^\"']*[\"'][^>]*>\s*", re.IGNORECASE)
 
 
+def keep_aspect_ratio(app: Sphinx, doctree: nodes.document, docname: str) -> None:
+    """Size high-density figures by their width alone, so that they scale without distortion.
+
+    A "retina" PNG from the kernel (``mechanics.plotting.use_book_style``) has twice the pixels
+    of its displayed size and carries that size as ``width``/``height`` output metadata; MyST-NB
+    writes both into the ``<img>`` style. The theme limits images to ``max-width: 100%``, so on
+    a narrow screen a fixed height would squash the figure: the height is dropped and the
+    browser keeps the PNG's aspect ratio (``height: auto``).
+    """
+    for img in doctree.findall(nodes.image):
+        if img.get("width") and img.get("height") and not img.get("scale"):
+            del img["height"]
+
+
 def add_alt_text(app: Sphinx, doctree: nodes.document, docname: str) -> None:
     """Give every image of the page a non-empty alt attribute (see the module docstring)."""
     fallbacks = []
@@ -473,6 +487,7 @@ def setup(app: Sphinx):
     app.add_transform(KeyTermIndex)
     app.add_transform(LabelledCodeFigures)
     app.connect("doctree-resolved", add_alt_text)
+    app.connect("doctree-resolved", keep_aspect_ratio)
     app.connect("html-page-context", tidy_scripts, priority=900)
     # after sphinx-mathjax-offline (priority 500) has copied MathJax into _static
     app.connect("build-finished", check_offline, priority=900)

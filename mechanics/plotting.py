@@ -1,7 +1,8 @@
 """Figure and animation helpers shared by the chapters.
 
 Figures are made with :class:`matplotlib.figure.Figure` through pyplot in the
-notebooks; animations are rendered to self-contained HTML (``to_jshtml``) with
+notebooks, in one book style (:func:`use_book_style`, called once at the top of every
+chapter); animations are rendered to self-contained HTML (``to_jshtml``) with
 downsampled frames so that the pages of the static book stay light and play
 without a kernel.
 """
@@ -13,7 +14,90 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["box_faces", "frame_indices", "jshtml_animation", "offline_player", "orthographic_view"]
+__all__ = ["BOOK_COLORS", "book_rc", "box_faces", "frame_indices", "jshtml_animation", "offline_player",
+           "orthographic_view", "use_book_style"]
+
+#: The book's colour cycle: the Okabe-Ito palette (distinguishable with the common colour-vision
+#: deficiencies and in greyscale print), without its yellow, which is too faint on white.
+BOOK_COLORS = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#000000")
+
+
+def book_rc() -> dict:
+    """The matplotlib settings of the book style (see :func:`use_book_style`)."""
+    from cycler import cycler
+
+    return {
+        "figure.figsize": (6.4, 4.0),
+        "figure.dpi": 100,
+        "savefig.dpi": 200,
+        "figure.constrained_layout.use": True,
+        "font.size": 10.0,
+        "axes.titlesize": 11.0,
+        "axes.labelsize": 10.0,
+        "xtick.labelsize": 9.0,
+        "ytick.labelsize": 9.0,
+        "legend.fontsize": 9.0,
+        "figure.titlesize": 12.0,
+        "mathtext.fontset": "dejavusans",
+        "lines.linewidth": 1.6,
+        "lines.markersize": 5.0,
+        "axes.linewidth": 0.8,
+        "axes.prop_cycle": cycler(color=list(BOOK_COLORS)),
+        "axes.spines.top": False,
+        "axes.spines.right": False,
+        "axes.grid": True,
+        "grid.color": "#b0b0b0",
+        "grid.linewidth": 0.5,
+        "grid.alpha": 0.5,
+        "axes.axisbelow": True,
+        "legend.frameon": False,
+        "image.cmap": "viridis",
+        "xtick.direction": "out",
+        "ytick.direction": "out",
+    }
+
+
+def use_book_style(*, density: int = 2) -> None:
+    """Set the one figure style of the book and sharp (high-density) inline figures.
+
+    Call it once, in the first (hidden) import cell of a chapter. It updates
+    ``matplotlib.rcParams`` with :func:`book_rc` (font sizes, line widths, the colour cycle
+    :data:`BOOK_COLORS`, light grid, no top/right spines, constrained layout) and, inside an
+    IPython kernel with the inline backend, makes every figure a PNG with ``density`` times the
+    pixels of its displayed size: with ``density=2`` the kernel emits IPython's "retina" PNG
+    (twice the pixels in each direction, and ``width``/``height`` output metadata of half that),
+    which MyST-NB turns into ``<img width=... height=...>`` so that the page shows it at its
+    nominal size and a high-DPI screen uses every pixel.
+
+    ``fig.tight_layout()`` still works on a figure that asks for it (it replaces the
+    constrained layout of that figure; matplotlib's warning about the change is silenced).
+
+    Parameters
+    ----------
+    density : int, 1 or 2
+        Pixels per displayed pixel of the inline PNGs (2 by default; 1 gives plain PNGs).
+    """
+    import warnings
+
+    import matplotlib
+
+    if density not in (1, 2):
+        raise ValueError(f"density must be 1 or 2, got {density!r}")
+    matplotlib.rcParams.update(book_rc())
+    warnings.filterwarnings("ignore", message="The figure layout has changed to tight")
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython is a dependency of the book
+        return
+    shell = get_ipython()
+    if shell is None or "inline" not in matplotlib.get_backend().lower():
+        return
+    from matplotlib_inline.backend_inline import set_matplotlib_formats
+    from matplotlib_inline.config import InlineBackend
+
+    fmt = "retina" if density == 2 else "png"
+    InlineBackend.instance().figure_formats = {fmt}
+    set_matplotlib_formats(fmt)
 
 
 def frame_indices(n_samples: int, n_frames: int) -> np.ndarray:

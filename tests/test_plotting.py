@@ -59,3 +59,62 @@ def test_orthographic_view_is_an_orthonormal_camera():
     assert np.isclose(screen[2, 0], 0.0) and screen[2, 1] > 0     # screen x is horizontal, y up
     with pytest.raises(ValueError, match="elev"):
         orthographic_view(np.pi / 2, 0.0)
+
+
+def test_book_style_sets_one_style_and_rejects_bad_density():
+    import matplotlib
+
+    from mechanics.plotting import BOOK_COLORS, book_rc, use_book_style
+
+    with matplotlib.rc_context():
+        use_book_style()
+        assert matplotlib.rcParams["axes.prop_cycle"].by_key()["color"] == list(BOOK_COLORS)
+        assert matplotlib.rcParams["figure.constrained_layout.use"]
+        assert not matplotlib.rcParams["axes.spines.top"] and matplotlib.rcParams["axes.grid"]
+        assert matplotlib.rcParams["font.size"] == book_rc()["font.size"]
+        fig, ax = plt.subplots()
+        fig.tight_layout()           # a chapter's explicit tight_layout still works, without a warning
+        plt.close(fig)
+    with pytest.raises(ValueError, match="density"):
+        use_book_style(density=3)
+
+
+def test_book_style_gives_2x_png_with_display_size_in_a_kernel():
+    """In a real kernel, the figure PNG has twice the pixels of the size it asks to be shown at."""
+    import base64
+    import io
+    import nbformat
+    from nbclient import NotebookClient
+    from PIL import Image
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(
+        "from mechanics.plotting import use_book_style\nuse_book_style()\n"
+        "import matplotlib.pyplot as plt\nfig, ax = plt.subplots(figsize=(3, 2))\nax.plot([0, 1], [0, 1]);")]
+    NotebookClient(nb, timeout=60, kernel_name="python3").execute()
+    outputs = [o for o in nb.cells[0].outputs if "image/png" in o.get("data", {})]
+    assert len(outputs) == 1
+    png = Image.open(io.BytesIO(base64.b64decode(outputs[0]["data"]["image/png"])))
+    meta = outputs[0]["metadata"]["image/png"]
+    assert png.size[0] == pytest.approx(2 * meta["width"], abs=1)
+    assert png.size[1] == pytest.approx(2 * meta["height"], abs=1)
+    assert 250 <= meta["width"] <= 320      # 3 in at 100 dpi, trimmed to the drawn area
+
+
+def test_book_html_sizes_dense_figures_by_width_only():
+    import sys
+
+    from docutils import nodes
+
+    from browser_helpers import ROOT
+
+    sys.path.insert(0, str(ROOT / "_ext"))
+    import book_html
+
+    doc = nodes.document(None, None)
+    dense = nodes.image(uri="a.png", width="411", height="311")
+    scaled = nodes.image(uri="b.png", width="50", height="20", scale=50)
+    doc += [dense, scaled]
+    book_html.keep_aspect_ratio(None, doc, "x")
+    assert dense.get("width") == "411" and "height" not in dense
+    assert scaled.get("height") == "20"
