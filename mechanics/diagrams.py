@@ -1,0 +1,631 @@
+"""Labelled schematics of the systems of the book.
+
+Every function returns a :class:`matplotlib.figure.Figure` (not registered with pyplot, so a
+notebook cell that ends with the call shows it exactly once) whose labels are text artists::
+
+    fig = double_pendulum(theta1=0.6, theta2=1.1)
+    labels = [t.get_text() for t in fig.findobj(matplotlib.text.Text)]
+
+The drawings use the conventions of the physics code, computed by the package itself: the bobs of
+:func:`double_pendulum` are :meth:`mechanics.DoublePendulum.positions`, the body axes of
+:func:`rigid_body_frames`, :func:`euler_angles` and :func:`heavy_top` are the rows of
+:func:`mechanics.rotations.euler_matrix`, the plate of :func:`feynman_plate` comes from
+:func:`mechanics.tops.free_top_initial_state`. A sign change in the physics therefore shows in
+the picture. Angles are in radians; pendulum angles are measured from the downward vertical,
+the top's ``theta`` from the upward vertical.
+
+Three-dimensional scenes are drawn flat with a fixed orthographic camera
+(:func:`mechanics.plotting.orthographic_view`): no axes box, no ticks. The camera is stored on
+the figure as ``fig.camera = (view, screen)`` (a space vector ``v`` is drawn at ``v @ screen``),
+and key artists carry a ``gid`` (e.g. ``"bob2"``, ``"figure-axis"``) so that tests can check
+the drawn geometry.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from typing import Iterable, Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
+from matplotlib.path import Path
+
+from ._validation import finite, in_range, nonnegative, positive
+from .plotting import BOOK_COLORS, box_faces, orthographic_view
+
+__all__ = [
+    "spring_mass", "simple_pendulum", "spherical_pendulum", "double_pendulum", "rigid_body_frames",
+    "euler_angles", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box", "cartesian_pendulum",
+    "bead_on_hoop", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
+    "poinsot_construction", "chapter_map",
+]
+
+INK = "#1a1a1a"            # lines, bodies, masses
+REF = "#7a7a7a"            # dashed reference lines
+ANGLE = BOOK_COLORS[0]     # angle arcs and their labels
+FORCE = BOOK_COLORS[1]     # forces and torques
+MOTION = BOOK_COLORS[2]    # angular velocities, rotations
+BODY_FILL = "#dfe7ef"      # light fill of rigid bodies
+LW = 1.3
+FONT = 13
+
+
+# ============================================================================ drawing primitives
+class _Sketch:
+    """A figure with one equal-aspect, axis-free axes and the book's schematic primitives.
+
+    With ``camera=(elev, azim)`` (radians) the ``*3`` methods take space points and draw their
+    orthographic projection.
+    """
+
+    def __init__(self, size=(4.0, 4.0), camera=None):
+        self.fig = Figure(figsize=size, layout="none")
+        FigureCanvasAgg(self.fig)
+        self.ax = self.fig.add_axes((0, 0, 1, 1))
+        self.ax.set_aspect("equal")
+        self.ax.set_axis_off()
+        self.points: list[np.ndarray] = []
+        if camera is not None:
+            self.view, self.screen = orthographic_view(*camera)
+            self.fig.camera = (self.view, self.screen)
+
+    # -- 2D ----------------------------------------------------------------------------------
+    def _track(self, *pts):
+        for p in pts:
+            self.points.append(np.atleast_2d(np.asarray(p, dtype=float)))
+
+    def line(self, *pts, color=INK, lw=LW, ls="-", gid=None, zorder=2, **kw):
+        pts = np.asarray(pts, dtype=float)
+        (ln,) = self.ax.plot(pts[:, 0], pts[:, 1], color=color, lw=lw, ls=ls, zorder=zorder,
+                             solid_capstyle="round", **kw)
+        if gid:
+            ln.set_gid(gid)
+        self._track(pts)
+        return ln
+
+    def curve(self, xy, color=INK, lw=LW, ls="-", gid=None, zorder=2, **kw):
+        xy = np.asarray(xy, dtype=float)
+        (ln,) = self.ax.plot(xy[:, 0], xy[:, 1], color=color, lw=lw, ls=ls, zorder=zorder, **kw)
+        if gid:
+            ln.set_gid(gid)
+        self._track(xy)
+        return ln
+
+    def dashed(self, a, b, **kw):
+        kw.setdefault("color", REF)
+        kw.setdefault("lw", 0.9)
+        return self.line(a, b, ls=(0, (4, 3)), **kw)
+
+    def arrow(self, a, b, color=INK, lw=LW, gid=None, head=11, zorder=3, **kw):
+        arr = FancyArrowPatch(tuple(a), tuple(b), arrowstyle="-|>", mutation_scale=head, color=color,
+                              lw=lw, shrinkA=0, shrinkB=0, zorder=zorder, **kw)
+        self.ax.add_patch(arr)
+        if gid:
+            arr.set_gid(gid)
+        self._track(a, b)
+        return arr
+
+    def path_arrow(self, xy, color=MOTION, lw=LW, head=10, zorder=3, gid=None):
+        """An arrow along the polyline ``xy`` (a rotation arrow), head at the end."""
+        xy = np.asarray(xy, dtype=float)
+        arr = FancyArrowPatch(path=Path(xy), arrowstyle="-|>", mutation_scale=head, color=color, lw=lw,
+                              zorder=zorder, shrinkA=0, shrinkB=0)
+        self.ax.add_patch(arr)
+        if gid:
+            arr.set_gid(gid)
+        self._track(xy)
+        return arr
+
+    def text(self, xy, s, color=INK, size=FONT, ha="center", va="center", **kw):
+        kw.setdefault("math_fontfamily", "cm")
+        t = self.ax.text(xy[0], xy[1], s, color=color, fontsize=size, ha=ha, va=va, zorder=6, **kw)
+        self._track(xy)
+        return t
+
+    def mass(self, xy, r=0.07, gid=None, color=INK, label=None, offset=(0.0, 0.0)):
+        c = Circle(tuple(xy), r, facecolor=color, edgecolor=color, zorder=5)
+        self.ax.add_patch(c)
+        if gid:
+            c.set_gid(gid)
+        self._track(np.asarray(xy) + r, np.asarray(xy) - r)
+        if label:
+            self.text(np.asarray(xy) + offset, label)
+        return c
+
+    def pivot(self, xy, width=0.5, gid="pivot", angle=0.0):
+        """A fixed support: a short line with hatching above it (rotated by ``angle``)."""
+        x, y = xy
+        c, s = np.cos(angle), np.sin(angle)
+        rot = np.array([[c, -s], [s, c]])
+        h = width * 0.16
+        base = np.array([[-width / 2, 0], [width / 2, 0]]) @ rot.T + xy
+        self.line(*base, lw=LW * 1.2, gid=gid)
+        for u in np.linspace(-width / 2, width / 2 - h, 7):
+            seg = np.array([[u, 0], [u + h, h]]) @ rot.T + xy
+            self.line(*seg, lw=0.7)
+        dot = Circle((x, y), 0.025, facecolor="white", edgecolor=INK, lw=1.0, zorder=6)
+        self.ax.add_patch(dot)
+
+    def arc(self, centre, radius, a0, a1, label=None, color=ANGLE, label_r=1.45, gid=None, arrow=False,
+            size=FONT):
+        """An angle arc from direction ``a0`` to ``a1`` (radians from +x, counter-clockwise)."""
+        t = np.linspace(a0, a1, 60)
+        xy = np.asarray(centre) + radius * np.column_stack([np.cos(t), np.sin(t)])
+        if arrow and abs(a1 - a0) > 1e-6:
+            self.path_arrow(xy, color=color, lw=1.0, head=8, gid=gid)
+        else:
+            self.curve(xy, color=color, lw=1.0, gid=gid)
+        if label:
+            am = 0.5 * (a0 + a1)
+            self.text(np.asarray(centre) + label_r * radius * np.array([np.cos(am), np.sin(am)]), label,
+                      color=color, size=size)
+
+    def finish(self, pad=0.03):
+        """Fit the limits to everything drawn (text included) and the figure to the drawing."""
+        pts = np.concatenate([p.reshape(-1, 2) for p in self.points])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        margin = pad * max(hi - lo)
+        lo, hi = lo - margin, hi + margin
+        self._size = tuple(self.fig.get_size_inches())
+        for _ in range(4):
+            self._fit(lo, hi)
+            renderer = self.fig.canvas.get_renderer()
+            inv = self.ax.transData.inverted()
+            boxes = [inv.transform(t.get_window_extent(renderer).corners()) for t in self.ax.texts
+                     if t.get_text()]
+            if not boxes:
+                break
+            corners = np.concatenate(boxes + [pts])
+            new_lo = np.minimum(lo, corners.min(axis=0) - margin)
+            new_hi = np.maximum(hi, corners.max(axis=0) + margin)
+            if np.allclose(new_lo, lo) and np.allclose(new_hi, hi):
+                break
+            lo, hi = new_lo, new_hi
+        self._fit(lo, hi)
+        return self.fig
+
+    def _fit(self, lo, hi):
+        w, h = self._size
+        ratio = (hi[1] - lo[1]) / (hi[0] - lo[0])
+        if ratio > h / w:
+            self.fig.set_size_inches(h / ratio, h)
+        else:
+            self.fig.set_size_inches(w, w * ratio)
+        self.ax.set_xlim(lo[0], hi[0])
+        self.ax.set_ylim(lo[1], hi[1])
+        self.ax.apply_aspect()
+
+    # -- 3D (orthographic) ----------------------------------------------------------------------
+    def p(self, v):
+        """Screen coordinates of space point(s) ``v`` (shape (3,) or (N, 3))."""
+        return np.asarray(v, dtype=float) @ self.screen
+
+    def line3(self, *pts, **kw):
+        return self.line(*self.p(np.asarray(pts, dtype=float)), **kw)
+
+    def curve3(self, pts, **kw):
+        return self.curve(self.p(pts), **kw)
+
+    def dashed3(self, a, b, **kw):
+        return self.dashed(self.p(a), self.p(b), **kw)
+
+    def arrow3(self, a, b, **kw):
+        return self.arrow(self.p(a), self.p(b), **kw)
+
+    def text3(self, v, s, **kw):
+        return self.text(self.p(v), s, **kw)
+
+    def axes3(self, length=1.0, labels=("$x$", "$y$", "$z$"), origin=(0, 0, 0), color=INK, lw=1.0, gid="space"):
+        o = np.asarray(origin, dtype=float)
+        for k, lab in enumerate(labels):
+            tip = o + length * np.eye(3)[k]
+            self.arrow3(o, tip, color=color, lw=lw, head=9, gid=f"{gid}-{k + 1}")
+            self.text3(o + 1.13 * length * np.eye(3)[k], lab, color=color)
+
+    def circle3(self, centre, normal, radius, n=120):
+        """Points of the circle of ``radius`` about ``centre`` in the plane normal to ``normal``."""
+        a, b = _plane_basis(normal)
+        t = np.linspace(0, 2 * np.pi, n)
+        return np.asarray(centre) + radius * (np.outer(np.cos(t), a) + np.outer(np.sin(t), b))
+
+    def arc3(self, centre, u, v, radius, label=None, color=ANGLE, label_r=1.35, arrow=False, gid=None,
+             size=FONT):
+        """The arc from direction ``u`` to direction ``v`` (the short way), drawn in their plane."""
+        pts, mid = _arc_points(centre, u, v, radius)
+        if arrow:
+            self.path_arrow(self.p(pts), color=color, lw=1.0, head=8, gid=gid)
+        else:
+            self.curve3(pts, color=color, lw=1.0, gid=gid)
+        if label:
+            self.text3(np.asarray(centre) + label_r * radius * mid, label, color=color, size=size)
+        return pts
+
+    def spin3(self, centre, axis, radius, label=None, color=MOTION, start=0.0, sweep=1.6 * np.pi,
+              label_at=None, gid=None):
+        """A rotation arrow about ``axis`` (right-handed), as a projected circular arc."""
+        a, b = _plane_basis(axis)
+        t = start + np.linspace(0, sweep, 80)
+        pts = np.asarray(centre) + radius * (np.outer(np.cos(t), a) + np.outer(np.sin(t), b))
+        self.path_arrow(self.p(pts), color=color, lw=1.1, head=9, gid=gid)
+        if label:
+            where = pts[0] if label_at is None else label_at
+            self.text3(where, label, color=color)
+        return pts
+
+    def polygon3(self, pts, facecolor=BODY_FILL, edgecolor=INK, alpha=1.0, lw=0.8, zorder=1, gid=None):
+        poly = Polygon(self.p(pts), closed=True, facecolor=facecolor, edgecolor=edgecolor, lw=lw,
+                       alpha=alpha, zorder=zorder)
+        self.ax.add_patch(poly)
+        if gid:
+            poly.set_gid(gid)
+        self._track(self.p(pts))
+        return poly
+
+
+def _plane_basis(normal):
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    helper = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
+    a = np.cross(n, helper)
+    a /= np.linalg.norm(a)
+    return a, np.cross(n, a)
+
+
+def _arc_points(centre, u, v, radius, n=60):
+    u = np.asarray(u, dtype=float) / np.linalg.norm(u)
+    v = np.asarray(v, dtype=float)
+    w = v - (v @ u) * u
+    nw = np.linalg.norm(w)
+    if nw < 1e-12:
+        return np.asarray(centre) + radius * np.tile(u, (2, 1)), u
+    w /= nw
+    ang = np.arctan2(v @ w, v @ u)
+    t = np.linspace(0, ang, n)
+    pts = np.asarray(centre) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), w))
+    return pts, np.cos(ang / 2) * u + np.sin(ang / 2) * w
+
+
+def _angle(name, value):
+    return finite(name, value)
+
+
+def _zigzag(a, b, n=7, width=0.09, lead=0.12):
+    """Points of a spring from ``a`` to ``b`` (2D) with ``n`` coils."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    L = np.linalg.norm(d)
+    t = d / L
+    nrm = np.array([-t[1], t[0]])
+    s = np.concatenate([[0, lead], lead + (L - 2 * lead) * (np.arange(1, 2 * n + 1) - 0.5) / (2 * n),
+                        [L - lead, L]])
+    off = np.concatenate([[0, 0], width * (-1) ** np.arange(2 * n), [0, 0]])
+    return a + np.outer(s, t) + np.outer(off, nrm)
+
+
+# ============================================================================ one-dimensional
+def spring_mass(*, x=0.35, rest_length=1.0, show_force=True):
+    """A block of mass ``m`` on a frictionless floor, tied to a wall by a spring of stiffness ``k``.
+
+    Parameters
+    ----------
+    x : float
+        Displacement of the block from the equilibrium position, in units of the rest length
+        (``x > 0`` stretches the spring); ``|x| < 0.8 rest_length``.
+    rest_length : float
+        Natural length of the spring (drawing units), > 0.
+    show_force : bool
+        Draw the restoring force ``-k x``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$k$``, ``$m$``, ``$x$``, ``$x = 0$`` (and ``$-kx$``).
+    """
+    L = positive("rest_length", rest_length)
+    x = finite("x", x)
+    if abs(x) >= 0.8 * L:
+        raise ValueError(f"x must satisfy |x| < 0.8 rest_length = {0.8 * L:g}, got {x!r}")
+    s = _Sketch(size=(5.0, 2.2))
+    block = 0.36 * L
+    h = 0.3 * L
+    # wall and floor
+    s.line((0, -0.05 * L), (0, 0.65 * L), lw=LW * 1.4)
+    for u in np.linspace(-0.02, 0.6, 8) * L:
+        s.line((0, u), (-0.07 * L, u - 0.07 * L), lw=0.7)
+    s.line((0, 0), (L + 0.8 * L + block + 0.15 * L, 0), lw=LW)
+    xe = L                                   # equilibrium: left face of the block
+    xb = L + x * L
+    s.curve(_zigzag((0, h / 2), (xb, h / 2), width=0.06 * L), gid="spring")
+    s.text(((xb) / 2, h / 2 + 0.16 * L), "$k$")
+    blk = Rectangle((xb, 0), block, h, facecolor=BODY_FILL, edgecolor=INK, lw=LW, zorder=4)
+    blk.set_gid("block")
+    s.ax.add_patch(blk)
+    s._track((xb + block, h))
+    s.text((xb + block / 2, h / 2), "$m$")
+    s.dashed((xe, -0.34 * L), (xe, h + 0.12 * L))
+    s.text((xe, h + 0.22 * L), "$x = 0$", size=FONT - 2, color=REF)
+    y_arrow = -0.2 * L
+    if abs(x) > 1e-9:
+        s.arrow((xe, y_arrow), (xb, y_arrow), color=ANGLE, lw=1.0, head=9, gid="displacement")
+    s.text(((xe + xb) / 2, y_arrow - 0.13 * L), "$x$", color=ANGLE)
+    if show_force and abs(x) > 1e-9:
+        xc, yf = xb + block / 2, h + 0.12 * L
+        s.arrow((xc, yf), (xc - np.sign(x) * 0.4 * L, yf), color=FORCE, gid="force")
+        s.text((xc - np.sign(x) * 0.2 * L, yf + 0.12 * L), "$-kx$", color=FORCE)
+    return s.finish()
+
+
+# ============================================================================ plane pendulums
+def _rod_angle(theta):
+    """Screen direction (radians from +x) of a rod at ``theta`` from the downward vertical."""
+    return theta - np.pi / 2
+
+
+def simple_pendulum(*, theta=0.5, l=1.0, show_forces=True):
+    """A plane pendulum: a bob of mass ``m`` on a massless rod of length ``l``.
+
+    Parameters
+    ----------
+    theta : float
+        Angle of the rod from the downward vertical (rad), positive anticlockwise (the bob moves
+        to ``x = l sin(theta) > 0``); the bob is at ``(l sin(theta), -l cos(theta))``.
+    l : float
+        Length of the rod (m), > 0.
+    show_forces : bool
+        Draw the weight ``mg`` and the rod tension ``T``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\theta$``, ``$l$``, ``$m$`` (and ``$m\\mathbf{g}$``, ``$T$``); the bob is the
+        circle with gid ``"bob"``.
+    """
+    from .pendulums import SphericalPendulum
+
+    theta = _angle("theta", theta)
+    l = positive("l", l)
+    r3 = SphericalPendulum(l=l).positions(np.array([theta, 0.0, 0.0, 0.0]))   # phi = 0: the x-z plane
+    bob = np.array([r3[0], r3[2]])
+    return _plane_pendulum(bob, l, theta, upward=False, show_forces=show_forces).finish()
+
+
+def _plane_pendulum(bob, l, theta, *, upward, show_forces, angle_label=r"$\theta$", sketch=None):
+    s = sketch or _Sketch(size=(3.8, 4.0))
+    o = np.zeros(2)
+    ref = np.array([0.0, 1.0 if upward else -1.0])
+    s.pivot(o, width=0.45 * l, angle=np.pi if upward else 0.0)
+    s.dashed(o, o + 1.1 * l * ref)
+    s.line(o, bob, gid="rod")
+    d = bob / l
+    n = np.array([-d[1], d[0]])
+    away = d - (d @ ref) * ref                 # from the reference vertical towards the rod
+    n = n * (np.sign(n @ away) or 1.0)         # n: the side of the rod away from the vertical
+    s.text(0.5 * bob + 0.12 * l * n, "$l$")
+    a_ref = np.arctan2(ref[1], ref[0])
+    a_rod = np.arctan2(d[1], d[0])
+    da = (a_rod - a_ref + np.pi) % (2 * np.pi) - np.pi
+    if abs(da) > 1e-3:
+        s.arc(o, 0.32 * l, a_ref, a_ref + da, label=angle_label, gid="theta-arc")
+    s.mass(bob, r=0.065 * l, gid="bob")
+    s.text(bob + 0.16 * l * n + 0.05 * l * d, "$m$")
+    if show_forces:
+        s.arrow(bob, bob + np.array([0, -0.42 * l]), color=FORCE, gid="weight")
+        s.text(bob + np.array([0.16 * l, -0.38 * l]), r"$m\mathbf{g}$", color=FORCE)
+        if not upward:
+            s.arrow(bob, bob - 0.34 * l * d, color=FORCE, gid="tension")
+            s.text(bob - 0.3 * l * d - 0.12 * l * n, "$T$", color=FORCE)
+    return s
+
+
+def inverted_pendulum(*, theta=0.35, l=1.0, show_forces=True):
+    """A pendulum above its pivot: ``theta`` is measured from the UPWARD vertical.
+
+    Parameters
+    ----------
+    theta : float
+        Angle of the rod from the upward vertical (rad), positive clockwise seen by the reader, so
+        the bob is at ``(l sin(theta), l cos(theta))``; ``theta = 0`` is the unstable equilibrium.
+    l : float
+        Length of the rod (m), > 0.
+    show_forces : bool
+        Draw the weight.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\theta$``, ``$l$``, ``$m$`` (and ``$m\\mathbf{g}$``).
+    """
+    theta = _angle("theta", theta)
+    l = positive("l", l)
+    bob = l * np.array([np.sin(theta), np.cos(theta)])
+    s = _plane_pendulum(bob, l, -theta, upward=True, show_forces=show_forces)
+    return s.finish()
+
+
+def double_pendulum(*, theta1=0.6, theta2=1.1, l1=1.0, l2=1.0, m1=1.0, m2=1.0):
+    """The planar double pendulum of the book (both angles from the downward vertical).
+
+    Parameters
+    ----------
+    theta1, theta2 : float
+        Angles of the upper and lower rods from the downward vertical (rad); the bobs are at
+        :meth:`mechanics.DoublePendulum.positions` (``x = l sin(theta)``, ``y`` up).
+    l1, l2 : float
+        Rod lengths (m), > 0.
+    m1, m2 : float
+        Bob masses (kg), > 0; the drawn bob areas are proportional to the masses.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\theta_1$``, ``$\\theta_2$``, ``$l_1$``, ``$l_2$``, ``$m_1$``, ``$m_2$``; the bobs
+        are circles with gids ``"bob1"``, ``"bob2"``.
+    """
+    from .pendulums import DoublePendulum
+
+    theta1, theta2 = _angle("theta1", theta1), _angle("theta2", theta2)
+    dp = DoublePendulum(m1=m1, m2=m2, l1=l1, l2=l2)     # validates the lengths and masses
+    r1, r2 = (np.asarray(r, dtype=float) for r in dp.positions(np.array([theta1, theta2, 0.0, 0.0])))
+    scale = l1 + l2
+    s = _Sketch(size=(4.2, 4.6))
+    o = np.zeros(2)
+    s.pivot(o, width=0.3 * scale)
+    base = 0.05 * scale
+    rad = {1: base * np.sqrt(m1 / max(m1, m2)), 2: base * np.sqrt(m2 / max(m1, m2))}
+    for k, (a, b, th, lk, lab) in enumerate(((o, r1, theta1, l1, 1), (r1, r2, theta2, l2, 2)), start=1):
+        s.dashed(a, a + np.array([0, -0.75 * lk - 0.1 * scale]))
+        s.line(a, b, gid=f"rod{k}")
+        d = (b - a) / lk
+        n = np.array([-d[1], d[0]]) * (1 if th >= 0 else -1)
+        s.text((a + b) / 2 + 0.06 * scale * n, f"$l_{k}$")
+        if abs(th) > 1e-3:
+            s.arc(a, 0.2 * scale if k == 1 else 0.17 * scale, -np.pi / 2, -np.pi / 2 + th,
+                  label=rf"$\theta_{k}$", gid=f"theta{k}-arc")
+    for k, r in ((1, r1), (2, r2)):
+        s.mass(r, r=rad[k], gid=f"bob{k}")
+        s.text(r + np.array([rad[k] + 0.08 * scale, 0.05 * scale]), f"$m_{k}$")
+    s.text((0.02 * scale, 0.09 * scale), "$O$", size=FONT - 1, ha="left")
+    return s.finish()
+
+
+def cartesian_pendulum(*, theta=0.6, l=1.0):
+    """The pendulum in Cartesian coordinates: bob at ``(x, y)`` on the constraint circle.
+
+    The constraint ``x^2 + y^2 = l^2`` (dashed arc) is held by the rod tension ``T`` along the rod
+    (towards the pivot); gravity ``mg`` points down. The axes are ``x`` right and ``y`` up with
+    the pivot at the origin, so the bob is at ``(l sin(theta), -l cos(theta))``.
+
+    Parameters
+    ----------
+    theta : float
+        Angle of the rod from the downward vertical (rad), in ``(-pi/2, pi/2)`` so that the bob
+        hangs below the pivot.
+    l : float
+        Rod length (m), > 0.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$\\mathbf{T}$``, ``$m\\mathbf{g}$``, ``$x^2 + y^2 = l^2$``, ``$m$``.
+    """
+    theta = in_range("theta", theta, -np.pi / 2 + 1e-6, np.pi / 2 - 1e-6)
+    l = positive("l", l)
+    bob = l * np.array([np.sin(theta), -np.cos(theta)])
+    s = _Sketch(size=(4.2, 4.2))
+    o = np.zeros(2)
+    # axes through the pivot
+    s.arrow((-0.55 * l, 0), (1.05 * l, 0), lw=0.9, head=9, gid="x-axis")
+    s.text((1.1 * l, 0.0), "$x$", ha="left")
+    s.arrow((0, -1.25 * l), (0, 0.35 * l), lw=0.9, head=9, gid="y-axis")
+    s.text((0.0, 0.43 * l), "$y$")
+    t = np.linspace(-np.pi / 2 - 0.75, -np.pi / 2 + 0.95, 100)
+    s.curve(l * np.column_stack([np.cos(t), np.sin(t)]), color=REF, lw=0.9, ls=(0, (4, 3)), gid="constraint")
+    s.text(l * np.array([np.cos(t[0]), np.sin(t[0])]) + np.array([-0.05 * l, -0.12 * l]),
+           "$x^2 + y^2 = l^2$", color=REF, size=FONT - 2, ha="right")
+    s.line(o, bob, gid="rod")
+    s.dashed(bob, (bob[0], 0), lw=0.7)
+    s.dashed(bob, (0, bob[1]), lw=0.7)
+    s.text((bob[0], 0.09 * l), "$x$", color=ANGLE, size=FONT - 1)
+    s.text((-0.09 * l, bob[1]), "$y$", color=ANGLE, size=FONT - 1, ha="right")
+    s.mass(bob, r=0.06 * l, gid="bob")
+    d = bob / l
+    s.arrow(bob, bob - 0.42 * l * d, color=FORCE, gid="tension")
+    n = np.array([-d[1], d[0]])
+    s.text(bob - 0.36 * l * d + 0.13 * l * n, r"$\mathbf{T}$", color=FORCE)
+    s.arrow(bob, bob + np.array([0, -0.45 * l]), color=FORCE, gid="weight")
+    s.text(bob + np.array([0.2 * l, -0.4 * l]), r"$m\mathbf{g}$", color=FORCE)
+    s.text(bob + np.array([0.14 * l, 0.04 * l]), "$m$")
+    return s.finish()
+
+
+def driven_damped_pendulum(*, phi=0.7, l=1.0):
+    """The driven damped pendulum ``phi'' + 2 beta phi' + omega0^2 sin(phi) = gamma omega0^2 cos(omega t)``.
+
+    Drawn as a plane pendulum with ``phi`` from the downward vertical (bob at
+    ``(l sin(phi), -l cos(phi))``), the drive torque about the pivot (a curved arrow,
+    ``gamma omega0^2 cos(omega t)`` per unit moment of inertia) and the damping torque
+    ``-2 beta phi'`` opposing the angular velocity.
+
+    Parameters
+    ----------
+    phi : float
+        Angle from the downward vertical (rad).
+    l : float
+        Rod length (m), > 0.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\varphi$``, ``$l$``, ``$m$``, ``$m\\mathbf{g}$``, the drive
+        ``$\\gamma\\,\\omega_0^2\\cos\\omega t$`` and the damping ``$-2\\beta\\dot\\varphi$``.
+    """
+    phi = _angle("phi", phi)
+    l = positive("l", l)
+    bob = l * np.array([np.sin(phi), -np.cos(phi)])
+    s = _Sketch(size=(4.6, 4.2))
+    _plane_pendulum(bob, l, phi, upward=False, show_forces=False, angle_label=r"$\varphi$", sketch=s)
+    s.arrow(bob, bob + np.array([0, -0.38 * l]), color=FORCE, gid="weight")
+    s.text(bob + np.array([0.17 * l, -0.36 * l]), r"$m\mathbf{g}$", color=FORCE)
+    # drive torque: a curved arrow around the pivot, above it
+    t = np.linspace(np.pi * 0.95, np.pi * 0.05, 60)
+    s.path_arrow(0.2 * l * np.column_stack([np.cos(t), np.sin(t)]) + np.array([0, 0.1 * l]), color=FORCE,
+                 gid="drive")
+    s.text((0.0, 0.43 * l), r"drive $\gamma\,\omega_0^2\cos\omega t$", color=FORCE, size=FONT - 1)
+    # damping: opposes the velocity of the bob (tangent, direction of increasing phi)
+    tangent = np.array([np.cos(phi), np.sin(phi)])
+    sgn = -1.0
+    a = bob + 0.12 * l * tangent * sgn
+    s.arrow(a, a + 0.3 * l * tangent * sgn, color=MOTION, gid="damping")
+    s.text(a + 0.3 * l * tangent * sgn + np.array([-0.02 * l, -0.12 * l]),
+           r"damping $-2\beta\dot\varphi$", color=MOTION, size=FONT - 1, ha="right")
+    s.text(bob + 0.2 * l * tangent + np.array([0.0, 0.1 * l]), r"$\dot\varphi$", color=ANGLE, size=FONT - 1)
+    s.arrow(bob + 0.1 * l * tangent, bob + 0.3 * l * tangent, color=ANGLE, lw=1.0, head=8, gid="velocity")
+    return s.finish()
+
+
+def bead_on_hoop(*, theta=0.8, R=1.0, omega=1.0):
+    """A bead on a circular hoop of radius ``R`` spinning at ``omega`` about its vertical diameter.
+
+    Parameters
+    ----------
+    theta : float
+        Angle of the bead from the bottom of the hoop, measured at the hoop's centre (rad): the
+        bead is at ``(R sin(theta), -R cos(theta))`` from the centre in the hoop's plane.
+    R : float
+        Hoop radius (m), > 0.
+    omega : float
+        Spin rate (rad/s), >= 0; its sign-free size only sets the label, the arrow shows the sense.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$R$``, ``$\\theta$``, ``$\\omega$``, ``$m$``, ``$\\mathbf{g}$``.
+    """
+    theta = _angle("theta", theta)
+    R = positive("R", R)
+    nonnegative("omega", omega)
+    s = _Sketch(size=(3.8, 4.4))
+    c = np.zeros(2)
+    t = np.linspace(0, 2 * np.pi, 200)
+    s.curve(R * np.column_stack([np.cos(t), np.sin(t)]), lw=LW * 1.3, gid="hoop")
+    # the vertical axis with the spin arrow at the top
+    s.line((0, -1.35 * R), (0, 1.45 * R), lw=0.9, color=INK, ls=(0, (6, 2, 1, 2)))
+    tt = np.linspace(-0.75 * np.pi, 1.25 * np.pi * 0.8, 80)
+    top = np.column_stack([0.22 * R * np.cos(tt), 1.3 * R + 0.07 * R * np.sin(tt)])
+    s.path_arrow(top, color=MOTION, gid="spin")
+    s.text((0.36 * R, 1.36 * R), r"$\omega$", color=MOTION, ha="left")
+    bead = R * np.array([np.sin(theta), -np.cos(theta)])
+    s.dashed(c, (0, -R))
+    s.line(c, bead, lw=0.9, gid="radius")
+    d = bead / R
+    n = np.array([-d[1], d[0]])
+    s.text(0.55 * bead - 0.1 * R * n * np.sign(theta or 1.0), "$R$")
+    if abs(theta) > 1e-3:
+        s.arc(c, 0.3 * R, -np.pi / 2, -np.pi / 2 + theta, label=r"$\theta$", gid="theta-arc")
+    s.mass(bead, r=0.06 * R, gid="bead")
+    s.text(bead + 0.16 * R * d, "$m$")
+    s.arrow((1.2 * R, 0.9 * R), (1.2 * R, 0.45 * R), color=FORCE, gid="gravity")
+    s.text((1.3 * R, 0.68 * R), r"$\mathbf{g}$", color=FORCE, ha="left")
+    return s.finish()
