@@ -220,6 +220,8 @@ class _Sketch:
     def axes3(self, length=1.0, labels=("$x$", "$y$", "$z$"), origin=(0, 0, 0), color=INK, lw=1.0, gid="space"):
         o = np.asarray(origin, dtype=float)
         for k, lab in enumerate(labels):
+            if lab is None:
+                continue
             tip = o + length * np.eye(3)[k]
             self.arrow3(o, tip, color=color, lw=lw, head=9, gid=f"{gid}-{k + 1}")
             self.text3(o + 1.13 * length * np.eye(3)[k], lab, color=color)
@@ -239,6 +241,29 @@ class _Sketch:
         else:
             self.curve3(pts, color=color, lw=1.0, gid=gid)
         if label:
+            self.text3(np.asarray(centre) + label_r * radius * mid, label, color=color, size=size)
+        return pts
+
+    def arc_about(self, centre, axis, start, angle, radius, label=None, color=ANGLE, label_r=1.35, arrow=True,
+                  gid=None, size=FONT):
+        """The arc swept by turning direction ``start`` by ``angle`` (right-handed) about ``axis``.
+
+        This is how the angles of the package are defined (e.g. ``e3`` is ``z`` turned by ``theta``
+        about the line of nodes), so the arc shows the sign of the angle as well as its size.
+        """
+        k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        u = np.asarray(start, dtype=float)
+        u = u - (u @ k) * k
+        u /= np.linalg.norm(u)
+        w = np.cross(k, u)
+        t = np.linspace(0.0, angle, max(8, int(60 * abs(angle) / np.pi) + 8))
+        pts = np.asarray(centre) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), w))
+        if arrow and abs(angle) > 1e-6:
+            self.path_arrow(self.p(pts), color=color, lw=1.0, head=8, gid=gid)
+        else:
+            self.curve3(pts, color=color, lw=1.0, gid=gid)
+        if label:
+            mid = np.cos(angle / 2) * u + np.sin(angle / 2) * w
             self.text3(np.asarray(centre) + label_r * radius * mid, label, color=color, size=size)
         return pts
 
@@ -285,6 +310,13 @@ def _arc_points(centre, u, v, radius, n=60):
     t = np.linspace(0, ang, n)
     pts = np.asarray(centre) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), w))
     return pts, np.cos(ang / 2) * u + np.sin(ang / 2) * w
+
+
+def _screen_normal(d, toward=1):
+    """Unit screen vector perpendicular to ``d``, on its right (``toward=1``) or left (-1)."""
+    d = np.asarray(d, dtype=float)
+    n = np.array([d[1], -d[0]])
+    return toward * n / (np.linalg.norm(n) or 1.0)
 
 
 def _angle(name, value):
@@ -628,4 +660,241 @@ def bead_on_hoop(*, theta=0.8, R=1.0, omega=1.0):
     s.text(bead + 0.16 * R * d, "$m$")
     s.arrow((1.2 * R, 0.9 * R), (1.2 * R, 0.45 * R), color=FORCE, gid="gravity")
     s.text((1.3 * R, 0.68 * R), r"$\mathbf{g}$", color=FORCE, ha="left")
+    return s.finish()
+
+
+# ============================================================================ three-dimensional
+DEFAULT_CAMERA = (np.radians(18.0), np.radians(32.0))
+
+
+def _floor(s, z=0.0, half=1.0, centre=(0.0, 0.0)):
+    cx, cy = centre
+    quad = np.array([[cx - half, cy - half, z], [cx + half, cy - half, z], [cx + half, cy + half, z],
+                     [cx - half, cy + half, z]])
+    return s.polygon3(quad, facecolor="#f0f0f0", edgecolor="#c8c8c8", lw=0.6, zorder=0, gid="floor")
+
+
+def spherical_pendulum(*, theta=0.6, phi=0.9, l=1.0, camera=DEFAULT_CAMERA):
+    """The spherical pendulum: ``theta`` from the downward vertical, ``phi`` the azimuth about ``z``.
+
+    Parameters
+    ----------
+    theta : float
+        Polar angle of the rod from the downward vertical ``-z`` (rad), in ``[0, pi]``.
+    phi : float
+        Azimuth of the bob about the upward ``z`` axis, from the ``x`` axis (rad).
+    l : float
+        Rod length (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad), see :func:`mechanics.plotting.orthographic_view`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\theta$``, ``$\\varphi$``, ``$l$``, ``$m$``. The bob
+        (gid ``"bob"``) is drawn at :meth:`mechanics.SphericalPendulum.positions`.
+    """
+    from .pendulums import SphericalPendulum
+
+    theta = in_range("theta", theta, 0.0, np.pi)
+    phi = _angle("phi", phi)
+    l = positive("l", l)
+    bob = SphericalPendulum(l=l).positions(np.array([theta, phi, 0.0, 0.0]))
+    s = _Sketch(size=(4.2, 4.6), camera=camera)
+    o = np.zeros(3)
+    _floor(s, 0.0, 0.35 * l)                     # the ceiling the pendulum hangs from
+    s.axes3(0.55 * l)
+    s.dashed3(o, (0, 0, -1.15 * l))
+    c = np.array([0.0, 0.0, bob[2]])             # the centre of the bob's circle of latitude
+    rho = np.hypot(bob[0], bob[1])
+    if rho > 1e-6:
+        s.curve3(s.circle3(c, (0, 0, 1), rho), color=REF, lw=0.7, ls=(0, (1, 2)), gid="latitude")
+        s.dashed3(c, c + np.array([0.75 * l, 0, 0]), lw=0.8)
+        s.dashed3(c, bob, lw=0.8)
+        s.arc_about(c, (0, 0, 1), (1, 0, 0), phi, 0.3 * l, label=r"$\varphi$", gid="phi-arc")
+        s.arc3(o, (0, 0, -1), bob, 0.42 * l, label=r"$\theta$", gid="theta-arc", label_r=1.3)
+    s.line3(o, bob, gid="rod")
+    mid = 0.5 * bob
+    s.text(s.p(mid) + 0.09 * l * np.array([1.0, 0.2]), "$l$")
+    s.mass(s.p(bob), r=0.055 * l, gid="bob")
+    s.text(s.p(bob) + np.array([0.12 * l, -0.05 * l]), "$m$")
+    s.text(s.p(o) + np.array([-0.08 * l, 0.06 * l]), "$O$", size=FONT - 1)
+    return s.finish()
+
+
+def _body_axes(s, R, length, labels=(r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$"), color=ANGLE,
+               origin=(0, 0, 0), gid="body"):
+    o = np.asarray(origin, dtype=float)
+    for k in range(3):
+        tip = o + length * R[k]
+        s.arrow3(o, tip, color=color, lw=1.3, head=10, gid=f"{gid}-{k + 1}", zorder=4)
+        s.text3(o + 1.14 * length * R[k], labels[k], color=color)
+
+
+def rigid_body_frames(*, phi=0.5, theta=0.55, psi=0.35, half_widths=(0.6, 0.38, 0.2), camera=DEFAULT_CAMERA):
+    """A rigid body with the space frame ``x, y, z`` and the body frame ``e1, e2, e3``.
+
+    The body is a box centred at the origin ``O`` (which both frames share); its axes are the
+    rows of :func:`mechanics.rotations.euler_matrix` ``(phi, theta, psi)``: ``e_a = R_ab e~_b``.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        ZXZ Euler angles of the body (rad).
+    half_widths : (float, float, float)
+        Half side lengths of the box along ``e1, e2, e3``, > 0.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``, ``$O$``;
+        body axes with gids ``"body-1"``..``"body-3"``.
+    """
+    from .rotations import euler_matrix
+
+    R = euler_matrix(_angle("phi", phi), _angle("theta", theta), _angle("psi", psi))
+    faces, normals = box_faces(half_widths)
+    s = _Sketch(size=(4.4, 4.4), camera=camera)
+    s.axes3(1.25, color="#555555")
+    _box(s, faces, normals, R)
+    _body_axes(s, R, 1.0)
+    s.text(s.p(np.zeros(3)) + np.array([-0.1, -0.08]), "$O$", size=FONT - 1)
+    return s.finish()
+
+
+def _box(s, faces, normals, R, fill=BODY_FILL, alpha=0.75):
+    """Draw the visible faces of a box (body coordinates -> space by ``R``)."""
+    for face, n in zip(faces, normals):
+        n_space = n @ R
+        if n_space @ s.view > 1e-9:
+            shade = 0.82 + 0.18 * max(0.0, n_space @ np.array([0.3, -0.2, 0.93]))
+            rgb = np.clip(np.array([0.86, 0.9, 0.94]) * shade, 0, 1)
+            s.polygon3(face @ R, facecolor=rgb, edgecolor=INK, lw=0.8, alpha=alpha, zorder=1)
+
+
+def euler_angles(*, phi=0.75, theta=0.6, psi=0.55, camera=(np.radians(20.0), np.radians(35.0))):
+    """The ZXZ Euler angles: ``phi`` about ``z``, ``theta`` about the line of nodes, ``psi`` about ``e3``.
+
+    The body frame is ``R = R3(psi) R1(theta) R3(phi)`` (:func:`mechanics.rotations.euler_matrix`,
+    rows ``e1, e2, e3``). The line of nodes ``N = (cos phi, sin phi, 0)``, where the body's
+    ``e1``-``e2`` plane cuts the ``x``-``y`` plane, is the ``x`` axis after the first rotation;
+    ``phi`` is the angle from ``x`` to ``N``, ``theta`` from ``z`` to ``e3`` and ``psi`` from ``N``
+    to ``e1``.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Euler angles (rad); ``theta`` in ``(0, pi)`` so that the line of nodes exists.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``,
+        ``$N$``, ``$\\phi$``, ``$\\theta$``, ``$\\psi$``; the line of nodes has gid ``"nodes"``.
+    """
+    from .rotations import euler_matrix
+
+    phi, psi = _angle("phi", phi), _angle("psi", psi)
+    theta = in_range("theta", theta, 1e-3, np.pi - 1e-3)
+    R = euler_matrix(phi, theta, psi)
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    s = _Sketch(size=(4.6, 4.6), camera=camera)
+    o = np.zeros(3)
+    # the two planes: space x-y and body e1-e2
+    s.polygon3(s.circle3(o, (0, 0, 1), 1.0), facecolor="#eeeeee", edgecolor="#aaaaaa", alpha=0.8, zorder=0)
+    s.polygon3(s.circle3(o, R[2], 1.0), facecolor=ANGLE, edgecolor=ANGLE, alpha=0.08, zorder=0, lw=0.7)
+    s.axes3(1.3, color="#555555")
+    s.line3(-1.2 * N, 1.2 * N, color=INK, lw=1.0, ls=(0, (5, 2, 1, 2)), gid="nodes")
+    s.text3(1.32 * N, "$N$")
+    _body_axes(s, R, 1.05)
+    s.arc_about(o, (0, 0, 1), (1, 0, 0), phi, 0.55, label=r"$\phi$", gid="phi-arc")
+    s.arc_about(o, N, (0, 0, 1), theta, 0.6, label=r"$\theta$", gid="theta-arc")
+    s.arc_about(o, R[2], N, psi, 0.78, label=r"$\psi$", gid="psi-arc")
+    return s.finish()
+
+
+def heavy_top(*, theta=0.55, phi=0.9, psi=0.7, l=1.0, camera=(np.radians(16.0), np.radians(-72.0)),
+              show_rates=True):
+    """The heavy symmetric top on a fixed pivot; ``theta`` is measured from the UPWARD vertical.
+
+    The figure axis is ``e3`` = the third row of :func:`mechanics.rotations.euler_matrix`
+    ``(phi, theta, psi)``, ``(sin(theta) sin(phi), -sin(theta) cos(phi), cos(theta))`` (as in
+    :meth:`mechanics.HeavySymmetricTop.locus`); the centre of mass is at ``l e3``. ``phi`` is the
+    angle from ``x`` to the line of nodes ``N`` (horizontal, perpendicular to ``e3``), ``psi`` the
+    angle from ``N`` to the body axis ``e1`` (a mark on the top's disc).
+
+    Parameters
+    ----------
+    theta : float
+        Tilt of the figure axis from the upward vertical (rad), in ``[0, pi/2]``.
+    phi, psi : float
+        Precession and spin angles (rad).
+    l : float
+        Pivot-to-centre-of-mass distance (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad).
+    show_rates : bool
+        Draw the precession ``phi_dot`` (about ``z``) and spin ``psi_dot`` (about ``e3``) arrows.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_3$``, ``$\\theta$``, ``$\\phi$``, ``$\\psi$``,
+        ``$l$``, ``$M\\mathbf{g}$``, ``$O$``, ``$N$`` (and ``$\\dot\\phi$``, ``$\\dot\\psi$``); the figure
+        axis has gid ``"figure-axis"`` and runs from the pivot along ``e3``.
+    """
+    from scipy.spatial import ConvexHull
+
+    from .rotations import euler_matrix
+
+    theta = in_range("theta", theta, 0.0, np.pi / 2)
+    phi, psi = _angle("phi", phi), _angle("psi", psi)
+    l = positive("l", l)
+    R = euler_matrix(phi, theta, psi)
+    e1, e3 = R[0], R[2]
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    s = _Sketch(size=(4.4, 4.8), camera=camera)
+    o = np.zeros(3)
+    _floor(s, 0.0, 0.95 * l)
+    s.axes3(0.8 * l, labels=("$x$", None, None), color="#555555")
+    s.dashed3(o, (0, 0, 1.75 * l), zorder=3)
+    s.text3((0, 0, 1.85 * l), "$z$", color="#555555")
+    s.line3(-0.0 * N, 0.9 * l * N, color=INK, lw=0.9, ls=(0, (5, 2, 1, 2)), gid="nodes")
+    s.text3(1.02 * l * N, "$N$")
+    s.arc_about(o, (0, 0, 1), (1, 0, 0), phi, 0.45 * l, label=r"$\phi$", gid="phi-arc")
+    # the body: a cone from the pivot to a disc of radius a at the centre of mass
+    cm = l * e3
+    a = 0.5 * l
+    rim = s.circle3(cm, e3, a, n=180)
+    pts = s.p(np.vstack([o, rim]))
+    hull = pts[ConvexHull(pts).vertices]
+    body = Polygon(hull, closed=True, facecolor=BODY_FILL, edgecolor=INK, lw=LW, zorder=2)
+    s.ax.add_patch(body)
+    disc_visible = e3 @ s.view > 0
+    s.polygon3(rim, facecolor="#c7d5e3" if disc_visible else BODY_FILL, edgecolor=INK, lw=LW, zorder=2,
+               gid="disc")
+    s.line3(o, 1.8 * l * e3, color=INK, lw=1.0, ls=(0, (6, 2, 1, 2)), gid="figure-axis", zorder=3)
+    s.text3(1.9 * l * e3, r"$\mathbf{e}_3$")
+    if disc_visible:
+        s.line3(cm, cm + a * e1, color=INK, lw=1.0, zorder=3, gid="mark")
+        s.dashed3(cm, cm + a * N, lw=0.8, zorder=3)
+        s.arc_about(cm, e3, N, psi, 0.55 * a, label=r"$\psi$", gid="psi-arc", size=FONT - 1)
+    s.arc_about(o, N, (0, 0, 1), theta, 0.55 * l, label=r"$\theta$", gid="theta-arc")
+    s.mass(s.p(cm), r=0.03 * l, gid="cm")
+    side = np.cross(e3, s.view)
+    side = side / (np.linalg.norm(side) or 1.0)
+    s.text(s.p(0.3 * l * e3) + 0.09 * l * _screen_normal(s.p(e3), toward=-1), "$l$")
+    s.arrow3(cm, cm + np.array([0, 0, -0.55 * l]), color=FORCE, gid="weight", zorder=4)
+    s.text(s.p(cm + np.array([0, 0, -0.45 * l])) + np.array([-0.17 * l, 0.0]), r"$M\mathbf{g}$", color=FORCE,
+           bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.6))
+    s.text(s.p(o) + np.array([-0.09 * l, -0.07 * l]), "$O$", size=FONT - 1)
+    if show_rates:
+        s.spin3((0, 0, 1.6 * l), (0, 0, 1), 0.15 * l, label=None, gid="precession")
+        s.text(s.p((0, 0, 1.6 * l)) + np.array([-0.27 * l, 0.0]), r"$\dot\phi$", color=MOTION)
+        s.spin3(1.62 * l * e3, e3, 0.12 * l, label=None, gid="spin")
+        s.text(s.p(1.62 * l * e3) + 0.24 * l * _screen_normal(s.p(e3), toward=1), r"$\dot\psi$", color=MOTION)
     return s.finish()
