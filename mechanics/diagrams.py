@@ -898,3 +898,194 @@ def heavy_top(*, theta=0.55, phi=0.9, psi=0.7, l=1.0, camera=(np.radians(16.0), 
         s.spin3(1.62 * l * e3, e3, 0.12 * l, label=None, gid="spin")
         s.text(s.p(1.62 * l * e3) + 0.24 * l * _screen_normal(s.p(e3), toward=1), r"$\dot\psi$", color=MOTION)
     return s.finish()
+
+
+def feynman_plate(*, theta=0.35, camera=(np.radians(12.0), np.radians(-8.0))):
+    """Feynman's wobbling plate: a thin disc whose normal ``e3`` is tilted by ``theta`` from ``L``.
+
+    The angular momentum ``L`` is vertical and fixed; the plate's normal ``e3`` circles it (the
+    *wobble*, ``phi_dot``) while the plate turns about ``e3`` relative to the wobble (the *spin*,
+    ``psi_dot``). The angular velocity ``omega`` is taken from
+    :func:`mechanics.tops.free_top_initial_state` for a uniform disc (``I3 = 2 I1``): it lies in the
+    plane of ``L`` and ``e3``, on the far side of ``L`` from ``e3`` (``tan`` of its angle to ``e3`` is
+    ``(I3/I1) tan(theta)``).
+
+    Parameters
+    ----------
+    theta : float
+        Tilt of the plate's normal from ``L`` (rad), in ``(0, pi/2)``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\mathbf{L}$``, ``$\\mathbf{e}_3$``, ``$\\boldsymbol{\\omega}$``, ``$\\theta$``,
+        ``wobble $\\dot\\phi$``, ``spin $\\dot\\psi$``; arrows with gids ``"L"``, ``"e3"``, ``"omega"``
+        (``omega`` drawn with length 1.1, ``L`` 1.5, ``e3`` 1.2).
+    """
+    from .inertia import disc_inertia
+    from .tops import free_top_initial_state
+
+    theta = in_range("theta", theta, 1e-3, np.pi / 2 - 1e-3)
+    I1, _, I3 = disc_inertia(1.0, 1.0)
+    omega_body, R0 = free_top_initial_state(I1, I3, 1.0, theta)
+    omega = R0.T @ omega_body                      # space components
+    e3 = R0[2]
+    L = R0.T @ (np.array([I1, I1, I3]) * omega_body)
+    s = _Sketch(size=(4.4, 4.4), camera=camera)
+    o = np.zeros(3)
+    rim = s.circle3(o, e3, 1.0, n=200)
+    s.polygon3(rim, facecolor="#e8eef4", edgecolor=INK, lw=LW, zorder=1, gid="plate")
+    inner = s.circle3(o, e3, 0.72, n=200)
+    s.curve3(inner, color="#9aa7b4", lw=0.7)
+    s.mass(s.p(0.86 * R0[0]), r=0.03, color=FORCE, gid="medallion")
+    s.arrow3(o, 1.5 * L / np.linalg.norm(L), color=INK, gid="L", zorder=4)
+    s.text3(1.62 * L / np.linalg.norm(L), r"$\mathbf{L}$")
+    s.arrow3(o, 1.2 * e3, color=ANGLE, gid="e3", zorder=4)
+    s.text3(1.32 * e3, r"$\mathbf{e}_3$", color=ANGLE)
+    w = omega / np.linalg.norm(omega)
+    s.arrow3(o, 1.1 * w, color=MOTION, gid="omega", zorder=4)
+    s.text3(1.2 * w, r"$\boldsymbol{\omega}$", color=MOTION)
+    s.arc3(o, L, e3, 0.75, label=r"$\theta$", label_r=1.22, size=FONT - 1)
+    zL = L / np.linalg.norm(L)
+    s.spin3(1.36 * zL, zL, 0.2, start=-0.6, sweep=1.5 * np.pi, gid="wobble")
+    s.text(s.p(1.36 * zL) + np.array([0.28, 0.02]), r"wobble $\dot\phi$", color=MOTION, ha="left",
+           size=FONT - 1)
+    s.spin3(1.02 * e3, e3, 0.16, start=2.2, sweep=-1.4 * np.pi, gid="spin")
+    s.text(s.p(1.02 * e3) + np.array([-0.3, 0.0]), r"spin $\dot\psi$", color=MOTION, ha="right",
+           size=FONT - 1)
+    return s.finish()
+
+
+def hula_hoop(*, x0=1.0, r=0.3, camera=(np.radians(24.0), np.radians(-60.0))):
+    """The hula hoop: a solid torus of major radius ``x0`` and tube radius ``r``, cut open.
+
+    The tube is the disc of radius ``r`` centred at distance ``x0`` from the symmetry axis ``e3``
+    (the report's construction: a disc in the ``x``-``z`` plane at ``(x0, 0, 0)`` swept about
+    ``z``). A quarter of the torus facing the reader is cut away to show two cross-sections.
+
+    Parameters
+    ----------
+    x0 : float
+        Major radius (m), > 0.
+    r : float
+        Tube radius (m), ``0 < r <= x0``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x_0$``, ``$r$``, ``$\\mathbf{e}_3$``, ``$O$``.
+    """
+    x0 = positive("x0", x0)
+    r = positive("r", r)
+    if r > x0:
+        raise ValueError(f"r (tube radius) must not exceed x0 (major radius): r = {r:g} > x0 = {x0:g}")
+    s = _Sketch(size=(4.8, 3.6), camera=camera)
+    view = s.view
+    az_view = np.arctan2(view[1], view[0])
+    cut0, cut1 = az_view - np.pi / 4, az_view + np.pi / 4      # the removed quarter faces the camera
+    nu, nv = 72, 28
+    u = np.linspace(cut1, cut0 + 2 * np.pi, nu + 1)
+    v = np.linspace(0, 2 * np.pi, nv + 1)
+    light = np.array([-0.3, -0.5, 0.8])
+    light /= np.linalg.norm(light)
+    quads = []
+    for i in range(nu):
+        for j in range(nv):
+            uu = (u[i], u[i + 1], u[i + 1], u[i])
+            vv = (v[j], v[j], v[j + 1], v[j + 1])
+            pts = np.array([[(x0 + r * np.cos(b)) * np.cos(a), (x0 + r * np.cos(b)) * np.sin(a), r * np.sin(b)]
+                            for a, b in zip(uu, vv)])
+            am, bm = 0.5 * (u[i] + u[i + 1]), 0.5 * (v[j] + v[j + 1])
+            n = np.array([np.cos(bm) * np.cos(am), np.cos(bm) * np.sin(am), np.sin(bm)])
+            if n @ view <= 0:
+                continue
+            quads.append((pts.mean(axis=0) @ view, pts, 0.55 + 0.45 * max(0.0, n @ light)))
+    # the two cut faces: discs in the meridian planes at cut0 and cut1
+    for a, sign in ((cut0, 1.0), (cut1, -1.0)):
+        radial = np.array([np.cos(a), np.sin(a), 0.0])
+        normal = sign * np.array([-np.sin(a), np.cos(a), 0.0])   # outward from the remaining body
+        if normal @ view > 0:
+            ring = np.array([x0 * radial + r * (np.cos(b) * radial + np.sin(b) * np.array([0, 0, 1.0]))
+                             for b in np.linspace(0, 2 * np.pi, 60)])
+            quads.append((x0 * radial @ view, ring, -1.0))
+    for _, pts, shade in sorted(quads, key=lambda q: q[0]):
+        if shade < 0:
+            s.polygon3(pts, facecolor="#c9a27a", edgecolor=INK, lw=0.8, zorder=2, gid="section")
+        else:
+            rgb = np.clip(np.array([0.80, 0.86, 0.93]) * shade + 0.1, 0, 1)
+            s.polygon3(pts, facecolor=rgb, edgecolor=rgb, lw=0.3, zorder=2)
+    o = np.zeros(3)
+    s.line3((0, 0, -0.8 * x0), (0, 0, 1.0 * x0), color=INK, lw=1.0, ls=(0, (6, 2, 1, 2)), zorder=3)
+    s.arrow3((0, 0, 1.0 * x0), (0, 0, 1.25 * x0), color=INK, head=10, zorder=3)
+    s.text3((0, 0, 1.36 * x0), r"$\mathbf{e}_3$")
+    # dimensions on the cut face that the camera sees
+    a = cut1 if (np.array([np.sin(cut1), -np.cos(cut1), 0.0]) @ view > 0) else cut0
+    radial = np.array([np.cos(a), np.sin(a), 0.0])
+    c = x0 * radial
+    s.line3(o, c, color=ANGLE, lw=1.1, zorder=4, gid="x0")
+    s.mass(s.p(c), r=0.018 * x0, color=ANGLE)
+    s.text(s.p(0.5 * c) + np.array([0.0, 0.09 * x0]), "$x_0$", color=ANGLE)
+    tip = c + r * (np.cos(0.9) * radial + np.sin(0.9) * np.array([0, 0, 1.0]))
+    s.line3(c, tip, color=FORCE, lw=1.1, zorder=4, gid="r")
+    s.text(s.p(tip) + 0.1 * x0 * _screen_normal(s.p(tip - c), toward=-1) + np.array([0.0, 0.05 * x0]), "$r$",
+           color=FORCE)
+    s.text(s.p(o) + np.array([-0.08 * x0, -0.08 * x0]), "$O$", size=FONT - 1)
+    return s.finish()
+
+
+def inertia_box(*, a=1.2, b=0.8, c=0.45, phi=0.0, theta=0.0, psi=0.0,
+                camera=(np.radians(22.0), np.radians(-58.0))):
+    """A uniform box with side lengths ``a, b, c`` and its principal axes ``e1, e2, e3`` through the centre.
+
+    Parameters
+    ----------
+    a, b, c : float
+        Side lengths along ``e1, e2, e3`` (m), > 0 (the principal moments are
+        :func:`mechanics.inertia.cuboid_inertia` ``(m, a, b, c)``).
+    phi, theta, psi : float
+        ZXZ Euler angles of the box in the space frame (rad); 0 puts ``e1, e2, e3`` along ``x, y, z``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$a$``, ``$b$``, ``$c$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``,
+        ``CM``.
+    """
+    from .rotations import euler_matrix
+
+    a, b, c = positive("a", a), positive("b", b), positive("c", c)
+    R = euler_matrix(_angle("phi", phi), _angle("theta", theta), _angle("psi", psi))
+    hw = np.array([a, b, c]) / 2
+    faces, normals = box_faces(hw)
+    s = _Sketch(size=(4.6, 3.8), camera=camera)
+    # hidden parts of the axes first (dashed), then the faces, then the visible parts
+    for k in range(3):
+        s.line3(-hw[k] * R[k], hw[k] * R[k], color=ANGLE, lw=0.8, ls=(0, (3, 2)), zorder=0)
+    _box(s, faces, normals, R, alpha=0.6)
+    length = max(hw) * 0.55
+    for k, lab in enumerate((r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$")):
+        s.arrow3(hw[k] * R[k], (hw[k] + length) * R[k], color=ANGLE, lw=1.3, head=10, gid=f"body-{k + 1}",
+                 zorder=4)
+        s.text3((hw[k] + 1.2 * length) * R[k], lab, color=ANGLE)
+    s.mass(s.p(np.zeros(3)), r=0.025 * max(hw), gid="cm")
+    s.text(s.p(np.zeros(3)) + np.array([0.06, -0.08]) * max(hw), "CM", size=FONT - 3)
+    # dimension labels at the midpoints of three edges that meet at a visible corner
+    corner = np.array([np.sign((R[k] @ s.view) or 1.0) for k in range(3)]) * hw
+    centre2 = s.p(np.zeros(3))
+    k_up = int(np.argmax([abs(s.p(R[k])[1]) for k in range(3)]))   # the most vertical axis on screen
+    for k, lab in enumerate(("$a$", "$b$", "$c$")):
+        mid = corner.copy()
+        if k != k_up:            # label the bottom edges, which are on the outline
+            mid[k_up] = -np.sign(s.p(R[k_up])[1]) * hw[k_up]
+        mid[k] = 0.0
+        mid2 = s.p(mid @ R)
+        n = _screen_normal(s.p(R[k]))
+        n = n * (np.sign(n @ (mid2 - centre2)) or 1.0)
+        s.text(mid2 + 0.14 * max(hw) * n, lab)
+    return s.finish()
