@@ -1089,3 +1089,326 @@ def inertia_box(*, a=1.2, b=0.8, c=0.45, phi=0.0, theta=0.0, psi=0.0,
         n = n * (np.sign(n @ (mid2 - centre2)) or 1.0)
         s.text(mid2 + 0.14 * max(hw) * n, lab)
     return s.finish()
+
+
+def foucault_pendulum(*, latitude=np.radians(48.0), camera=(np.radians(16.0), np.radians(-60.0))):
+    """The Earth turning at ``Omega`` about its axis, and the local frame of a Foucault pendulum.
+
+    At a point of latitude ``lambda`` the local axes are ``x`` east, ``y`` north and ``z`` up (the
+    axes of :class:`mechanics.pendulums.FoucaultPendulum`, ``y = (x, y, x', y')``). Only the
+    vertical component ``Omega sin(lambda)`` of the Earth's rotation turns the swing plane; the curved
+    arrow shows the sense of the precession, clockwise seen from above in the northern hemisphere
+    and anticlockwise in the southern.
+
+    Parameters
+    ----------
+    latitude : float
+        Latitude ``lambda`` of the pendulum (rad), in ``[-pi/2, pi/2]``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\boldsymbol{\\Omega}$``, ``$\\lambda$``, ``$x$ (east)``, ``$y$ (north)``, ``$z$``,
+        ``$\\Omega\\sin\\lambda$``, ``equator``; the local axes have gids ``"east"``, ``"north"``, ``"up"``.
+    """
+    lam = in_range("latitude", latitude, -np.pi / 2, np.pi / 2)
+    s = _Sketch(size=(4.6, 4.6), camera=camera)
+    view = s.view
+    t = np.linspace(0, 2 * np.pi, 240)
+    outline = np.column_stack([np.cos(t), np.sin(t)])
+    disc = Polygon(outline, closed=True, facecolor="#e9f0f6", edgecolor=INK, lw=LW, zorder=1, gid="earth")
+    s.ax.add_patch(disc)
+    s._track(outline)
+    # equator: solid in front, dotted behind
+    eq = s.circle3(np.zeros(3), (0, 0, 1), 1.0, n=360)
+    front = eq @ view >= 0
+    for mask, ls in ((front, "-"), (~front, (0, (1, 2)))):
+        pts = np.where(mask[:, None], eq, np.nan)
+        s.ax.plot(*s.p(pts).T, color="#6b7b8c", lw=0.8, ls=ls, zorder=2)
+    lon = np.arctan2(view[1], view[0]) + np.radians(35.0)      # a meridian turned slightly from the camera
+    radial_eq = np.array([np.cos(lon), np.sin(lon), 0.0])
+    P = np.cos(lam) * radial_eq + np.array([0, 0, np.sin(lam)])
+    east = np.array([-np.sin(lon), np.cos(lon), 0.0])
+    north = np.cross(P, east)
+    mer = np.array([np.cos(b) * radial_eq + np.sin(b) * np.array([0, 0, 1.0]) for b in np.linspace(-np.pi / 2, np.pi / 2, 90)])
+    s.curve3(mer, color="#6b7b8c", lw=0.8, zorder=2)
+    s.text3(np.array([np.cos(lon + 0.9), np.sin(lon + 0.9), -0.1]), "equator", color="#6b7b8c", size=FONT - 3)
+    # rotation axis
+    s.line3((0, 0, -1.0), (0, 0, 1.0), color=INK, lw=0.9, ls=(0, (6, 2, 1, 2)), zorder=3)
+    s.arrow3((0, 0, 1.0), (0, 0, 1.4), color=MOTION, lw=1.4, gid="Omega", zorder=4)
+    s.spin3((0, 0, 1.2), (0, 0, 1), 0.16, gid="earth-spin")
+    s.text3((0, 0, 1.52), r"$\boldsymbol{\Omega}$", color=MOTION)
+    # latitude
+    o = np.zeros(3)
+    s.line3(o, radial_eq, color=REF, lw=0.8, ls=(0, (4, 3)), zorder=3)
+    s.line3(o, P, color=INK, lw=0.9, zorder=3)
+    s.arc3(o, radial_eq, P, 0.35, label=r"$\lambda$", arrow=True, gid="latitude-arc")
+    # local frame at P
+    L = 0.5
+    for vec, lab, gid, ha in ((east, "$x$ (east)", "east", "left"), (north, "$y$ (north)", "north", "right"),
+                              (P, "$z$", "up", "right")):
+        s.arrow3(P, P + L * vec, color=ANGLE, lw=1.3, head=10, gid=gid, zorder=5)
+        s.text(s.p(P + 1.08 * L * vec) + (0.03 if ha == "left" else -0.03, 0.0), lab, color=ANGLE, size=FONT - 1,
+               ha=ha, bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.4))
+    s.mass(s.p(P), r=0.022, gid="site")
+    sense = -np.sign(lam) if lam != 0 else 0.0
+    if sense:
+        s.spin3(P + 1.3 * L * P, sense * P, 0.1, gid="precession", color=FORCE, sweep=1.5 * np.pi)
+        s.text(s.p(P + 1.3 * L * P) + np.array([0.15, 0.0]), r"$\Omega\sin\lambda$", color=FORCE, ha="left",
+               size=FONT - 1)
+    return s.finish()
+
+
+def poinsot_construction(*, I=(1.0, 2.0, 3.0), omega0=(0.55, 0.45, 0.75),
+                         camera=(np.radians(24.0), np.radians(-62.0))):
+    """Poinsot's construction: the energy ellipsoid rolls on the invariable plane.
+
+    The ellipsoid ``omega . I omega = 2T`` (body-fixed, centred at the fixed point ``O``) touches
+    the plane perpendicular to ``L = I omega`` at the tip of ``omega``: its normal there is
+    ``grad(omega . I omega)/2 = L``, and the plane's distance from ``O`` is
+    ``omega . L / |L| = 2T/|L|``, constant. The polhode (:func:`mechanics.rigid_body.polhode`) is
+    the curve traced on the ellipsoid. The scene is turned so that ``L`` points up.
+
+    Parameters
+    ----------
+    I : (float, float, float)
+        Principal moments (kg m^2), > 0.
+    omega0 : (float, float, float)
+        Body angular velocity at the instant drawn (rad/s), not zero.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\mathbf{L}$``, ``$\\boldsymbol{\\omega}$``, ``$O$``, ``$2T/|\\mathbf{L}|$``,
+        ``invariable plane``, ``energy ellipsoid``, ``polhode``. The figure carries
+        ``fig.poinsot = dict(T=..., L=..., distance=..., contact=...)`` (space components).
+    """
+    from .rigid_body import polhode
+
+    I = np.array([positive(f"I{k + 1}", v) for k, v in enumerate(I)])
+    w = np.array([finite(f"omega0[{k}]", v) for k, v in enumerate(omega0)])
+    if not np.any(w):
+        raise ValueError("omega0 must not be zero")
+    Lb = I * w
+    T = 0.5 * w @ Lb
+    Q = _rotation_to_z(Lb / np.linalg.norm(Lb))      # body components -> drawing frame (L up)
+    contact = Q @ w
+    Lhat = np.array([0.0, 0.0, 1.0])
+    d = 2 * T / np.linalg.norm(Lb)
+    s = _Sketch(size=(4.8, 4.4), camera=camera)
+    S = s.screen
+    # the ellipsoid's outline: x^T A x = 1 with A = Q diag(I / 2T) Q^T projects to s^T M^-1 s = 1
+    A_inv = Q @ np.diag(2 * T / I) @ Q.T
+    M = S.T @ A_inv @ S
+    C = np.linalg.cholesky(M)
+    t = np.linspace(0, 2 * np.pi, 240)
+    outline = (C @ np.vstack([np.cos(t), np.sin(t)])).T
+    s.ax.add_patch(Polygon(outline, closed=True, facecolor="#e4ecf3", edgecolor=INK, lw=LW, zorder=1,
+                           gid="ellipsoid"))
+    s._track(outline)
+    semi = np.sqrt(2 * T / I)
+    for k in range(3):                                 # the principal sections, front halves solid
+        i, j = [m for m in range(3) if m != k]
+        ring = np.zeros((240, 3))
+        ring[:, i], ring[:, j] = semi[i] * np.cos(t), semi[j] * np.sin(t)
+        ring = ring @ Q.T
+        front = ring @ s.view >= 0
+        s.ax.plot(*s.p(np.where(front[:, None], ring, np.nan)).T, color="#8797a8", lw=0.6, zorder=2)
+    path = (Q @ polhode(*I, w, n_points=300)).T
+    front = path @ s.view >= -1e-9
+    s.ax.plot(*s.p(np.where(front[:, None], path, np.nan)).T, color=MOTION, lw=1.4, zorder=3, gid="polhode")
+    s.ax.plot(*s.p(np.where(~front[:, None], path, np.nan)).T, color=MOTION, lw=0.9, ls=(0, (1, 2)), zorder=3)
+    # the invariable plane, a square about the contact point, seen from slightly above
+    half = 1.05 * semi.max()
+    foot = d * Lhat
+    cx, cy = contact[0], contact[1]
+    plane = np.array([[cx - half, cy - half, d], [cx + half, cy - half, d], [cx + half, cy + half, d],
+                      [cx - half, cy + half, d]])
+    s.polygon3(plane, facecolor="#f2e3c9", edgecolor="#a08760", alpha=0.55, lw=0.8, zorder=4, gid="plane")
+    corner = plane[np.argmax(s.p(plane)[:, 0])]
+    s.text(s.p(corner) + np.array([0.0, 0.06]) * semi.max(), "invariable plane", color="#7a6440",
+           size=FONT - 3, ha="right", va="bottom")
+    o = np.zeros(3)
+    s.arrow3(o, contact, color=MOTION, gid="omega", zorder=6)
+    s.text(s.p(0.5 * contact) + 0.1 * semi.max() * _screen_normal(s.p(contact), toward=1),
+           r"$\boldsymbol{\omega}$", color=MOTION)
+    s.mass(s.p(contact), r=0.025 * semi.max(), color=MOTION, gid="contact")
+    s.line3(o, foot, color=INK, lw=0.8, ls=(0, (4, 3)), zorder=5)
+    s.arrow3(foot, foot + 0.55 * semi.max() * Lhat, color=INK, gid="L", zorder=6)
+    s.text3(foot + 0.66 * semi.max() * Lhat, r"$\mathbf{L}$")
+    # distance of the plane: a dimension arrow beside L
+    side = 0.5 * semi.max() * np.cross(Lhat, s.view) / np.linalg.norm(np.cross(Lhat, s.view))
+    s.arrow3(side + 0.5 * foot, side, color=FORCE, lw=0.9, head=8, zorder=6)
+    s.arrow3(side + 0.5 * foot, side + foot, color=FORCE, lw=0.9, head=8, zorder=6, gid="distance")
+    s.text(s.p(side + 0.5 * foot) + np.array([0.05, 0.0]) * semi.max(), r"$2T/|\mathbf{L}|$", color=FORCE,
+           ha="left", bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.5))
+    s.text(s.p(o) + np.array([-0.06, -0.06]) * semi.max(), "$O$", size=FONT - 1)
+    s.text(outline[np.argmin(outline[:, 0] + 0.3 * outline[:, 1])] + np.array([-0.05, -0.05]) * semi.max(),
+           "energy ellipsoid", size=FONT - 3, ha="right", color="#55677a")
+    far_left = path[np.argmin(s.p(path)[:, 0])]
+    s.text(s.p(far_left) + np.array([-0.04, 0.0]) * semi.max(), "polhode", size=FONT - 3, color=MOTION,
+           ha="right")
+    fig = s.finish()
+    fig.poinsot = dict(T=T, L=Q @ Lb, distance=d, contact=contact)
+    return fig
+
+
+def _rotation_to_z(n):
+    """A rotation matrix ``Q`` with ``Q @ n = (0, 0, 1)`` for a unit vector ``n`` (Rodrigues)."""
+    z = np.array([0.0, 0.0, 1.0])
+    v = np.cross(n, z)
+    c = float(n @ z)
+    if np.linalg.norm(v) < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1 + c)
+
+
+# ============================================================================ reading order
+def chapter_map(chapters, edges, *, reduce=True, width=8.0, box_width=1.9, wrap=20, colors=None):
+    """A layered diagram of the reading order: each chapter below the chapters it needs.
+
+    Parameters
+    ----------
+    chapters : sequence of (key, label) or (key, label, group)
+        The chapters in reading order; ``label`` is the text of the box (wrapped at ``wrap``
+        characters), ``group`` an optional name that selects the box colour (e.g. the part of the
+        book).
+    edges : iterable of (key, needed_key)
+        "``key`` needs ``needed_key``": an arrow is drawn from ``needed_key`` down to ``key``.
+    reduce : bool
+        Drop edges implied by others (``a`` needs ``b`` and ``b`` needs ``c`` make ``a``-``c``
+        redundant), so that only the direct prerequisites are drawn.
+    width : float
+        Figure width in inches.
+    box_width : float
+        Width of a box, in inches.
+    wrap : int
+        Characters per line of a label.
+    colors : mapping group -> colour, optional
+        Box colours by group; by default light tints of the book's colour cycle.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One text artist per chapter label (gid ``"chapter-<key>"``); ``fig.layers`` maps each key to its
+        layer (0 for the chapters that need nothing).
+
+    Raises
+    ------
+    ValueError
+        For duplicate or unknown keys, a chapter that needs itself, or a cycle.
+    """
+    items = [tuple(c) for c in chapters]
+    if not items:
+        raise ValueError("chapters must not be empty")
+    for c in items:
+        if len(c) not in (2, 3):
+            raise ValueError(f"each chapter must be (key, label) or (key, label, group), got {c!r}")
+    keys = [c[0] for c in items]
+    if len(set(keys)) != len(keys):
+        raise ValueError("chapter keys must be unique")
+    label = {c[0]: str(c[1]) for c in items}
+    group = {c[0]: (c[2] if len(c) == 3 else None) for c in items}
+    needs: dict = {k: set() for k in keys}
+    for e in edges:
+        a, b = e
+        if a not in needs or b not in needs:
+            raise ValueError(f"edge {e!r} names a chapter that is not in chapters")
+        if a == b:
+            raise ValueError(f"chapter {a!r} cannot need itself")
+        needs[a].add(b)
+    # layers: longest chain of prerequisites (raises on a cycle)
+    layer: dict = {}
+    visiting: set = set()
+
+    def depth(k):
+        if k in layer:
+            return layer[k]
+        if k in visiting:
+            raise ValueError(f"the edges contain a cycle through {k!r}")
+        visiting.add(k)
+        layer[k] = 1 + max((depth(b) for b in needs[k]), default=-1)
+        visiting.discard(k)
+        return layer[k]
+
+    for k in keys:
+        depth(k)
+
+    def ancestors(k):
+        out, stack = set(), list(needs[k])
+        while stack:
+            b = stack.pop()
+            if b not in out:
+                out.add(b)
+                stack.extend(needs[b])
+        return out
+
+    drawn = {k: set(needs[k]) for k in keys}
+    if reduce:
+        for k in keys:
+            drawn[k] = {b for b in needs[k] if not any(b in ancestors(c) for c in needs[k] if c != b)}
+    # order within layers: reading order, then two sweeps of the barycentre of the prerequisites
+    n_layers = max(layer.values()) + 1
+    rows = [[k for k in keys if layer[k] == i] for i in range(n_layers)]
+    pos = {k: float(j) for row in rows for j, k in enumerate(row)}
+    for _ in range(2):
+        for row in rows[1:]:
+            row.sort(key=lambda k: (np.mean([pos[b] for b in drawn[k]]) if drawn[k] else pos[k], keys.index(k)))
+            for j, k in enumerate(row):
+                pos[k] = float(j)
+    widest = max(len(r) for r in rows)
+    gap_x = max(box_width * 1.12, width / max(widest, 1))
+    lines = {k: textwrap.fill(label[k], wrap) for k in keys}
+    max_lines = max(v.count("\n") + 1 for v in lines.values())
+    box_h = 0.2 + 0.19 * max_lines
+    gap_y = box_h + 0.45
+    fig_w = max(width, widest * gap_x)
+    fig_h = n_layers * gap_y + 0.1
+    fig = Figure(figsize=(fig_w, fig_h), layout="none")
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_axis_off()
+    ax.set_xlim(0, fig_w)
+    ax.set_ylim(0, fig_h)
+    groups = [g for g in dict.fromkeys(group[k] for k in keys)]
+    palette = {g: _tint(BOOK_COLORS[i % len(BOOK_COLORS)], 0.8) for i, g in enumerate(groups)}
+    if colors:
+        palette.update(colors)
+    centre = {}
+    for i, row in enumerate(rows):
+        y = fig_h - 0.05 - gap_y * (i + 0.5)
+        x0 = (fig_w - len(row) * gap_x) / 2 + gap_x / 2
+        for j, k in enumerate(row):
+            centre[k] = np.array([x0 + j * gap_x, y])
+    for k in keys:
+        x, y = centre[k]
+        box = FancyBboxPatch((x - box_width / 2, y - box_h / 2), box_width, box_h,
+                             boxstyle="round,pad=0.02,rounding_size=0.08", facecolor=palette[group[k]],
+                             edgecolor=INK, lw=0.9, zorder=2)
+        ax.add_patch(box)
+        t = ax.text(x, y, lines[k], ha="center", va="center", fontsize=9, zorder=3, linespacing=1.15)
+        t.set_gid(f"chapter-{k}")
+    for k in keys:
+        for b in sorted(drawn[k], key=keys.index):
+            a_xy = centre[b] - np.array([0, box_h / 2 + 0.02])
+            b_xy = centre[k] + np.array([0, box_h / 2 + 0.02])
+            skip = layer[k] - layer[b] > 1
+            arr = FancyArrowPatch(tuple(a_xy), tuple(b_xy), arrowstyle="-|>", mutation_scale=10, color="#555555",
+                                  lw=0.9, shrinkA=0, shrinkB=0, zorder=1,
+                                  connectionstyle="arc3,rad=0.25" if skip else "arc3,rad=0.0")
+            arr.set_gid(f"needs-{k}-{b}")
+            ax.add_patch(arr)
+    fig.layers = dict(layer)
+    return fig
+
+
+def _tint(color, amount):
+    from matplotlib.colors import to_rgb
+
+    rgb = np.array(to_rgb(color))
+    return tuple(rgb + (1 - rgb) * amount)
