@@ -1111,7 +1111,9 @@ def foucault_pendulum(*, latitude=np.radians(48.0), camera=(np.radians(16.0), np
     -------
     matplotlib.figure.Figure
         Labels ``$\\boldsymbol{\\Omega}$``, ``$\\lambda$``, ``$x$ (east)``, ``$y$ (north)``, ``$z$``,
-        ``$\\Omega\\sin\\lambda$``, ``equator``; the local axes have gids ``"east"``, ``"north"``, ``"up"``.
+        ``$\\Omega\\sin\\lambda$``, ``equator``; the local axes have gids ``"east"``, ``"north"``, ``"up"``
+        (drawn with length 0.5, the Earth's radius is 1) and ``fig.local_frame`` holds their space
+        components (``z`` along the Earth's axis).
     """
     lam = in_range("latitude", latitude, -np.pi / 2, np.pi / 2)
     s = _Sketch(size=(4.6, 4.6), camera=camera)
@@ -1153,6 +1155,7 @@ def foucault_pendulum(*, latitude=np.radians(48.0), camera=(np.radians(16.0), np
         s.text(s.p(P + 1.08 * L * vec) + (0.03 if ha == "left" else -0.03, 0.0), lab, color=ANGLE, size=FONT - 1,
                ha=ha, bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.4))
     s.mass(s.p(P), r=0.022, gid="site")
+    s.fig.local_frame = dict(site=P, east=east, north=north, up=P)
     sense = -np.sign(lam) if lam != 0 else 0.0
     if sense:
         s.spin3(P + 1.3 * L * P, sense * P, 0.1, gid="precession", color=FORCE, sweep=1.5 * np.pi)

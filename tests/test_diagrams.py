@@ -1,0 +1,249 @@
+"""The labelled schematics of mechanics.diagrams: labels, drawn geometry, bad input."""
+
+import matplotlib
+import matplotlib.pyplot as plt
+import matplotlib.text
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, FancyArrowPatch
+
+from mechanics import DoublePendulum, SphericalPendulum, diagrams
+from mechanics.rotations import euler_matrix
+
+
+def labels(fig):
+    return {t.get_text() for t in fig.findobj(matplotlib.text.Text) if t.get_text()}
+
+
+def by_gid(fig, gid):
+    found = [a for a in fig.findobj() if a.get_gid() == gid]
+    assert found, f"no artist with gid {gid!r}"
+    return found[0]
+
+
+def centre(fig, gid):
+    circle = by_gid(fig, gid)
+    assert isinstance(circle, Circle)
+    return np.array(circle.center)
+
+
+def arrow_end(fig, gid):
+    arrow = by_gid(fig, gid)
+    assert isinstance(arrow, FancyArrowPatch)
+    return np.array(arrow._posA_posB[1])
+
+
+EXPECTED = {
+    "spring_mass": {"$k$", "$m$", "$x$", "$x = 0$", "$-kx$"},
+    "simple_pendulum": {r"$\theta$", "$l$", "$m$", r"$m\mathbf{g}$", "$T$"},
+    "inverted_pendulum": {r"$\theta$", "$l$", "$m$", r"$m\mathbf{g}$"},
+    "double_pendulum": {r"$\theta_1$", r"$\theta_2$", "$l_1$", "$l_2$", "$m_1$", "$m_2$"},
+    "cartesian_pendulum": {"$x$", "$y$", r"$\mathbf{T}$", r"$m\mathbf{g}$", "$x^2 + y^2 = l^2$", "$m$"},
+    "driven_damped_pendulum": {r"$\varphi$", "$l$", "$m$", r"$m\mathbf{g}$", r"drive $\gamma\,\omega_0^2\cos\omega t$",
+                               r"damping $-2\beta\dot\varphi$"},
+    "bead_on_hoop": {"$R$", r"$\theta$", r"$\omega$", "$m$", r"$\mathbf{g}$"},
+    "spherical_pendulum": {"$x$", "$y$", "$z$", r"$\theta$", r"$\varphi$", "$l$", "$m$"},
+    "rigid_body_frames": {"$x$", "$y$", "$z$", r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$", "$O$"},
+    "euler_angles": {"$x$", "$y$", "$z$", r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$", "$N$", r"$\phi$",
+                     r"$\theta$", r"$\psi$"},
+    "heavy_top": {"$x$", "$z$", r"$\mathbf{e}_3$", r"$\theta$", r"$\phi$", r"$\psi$", "$l$", r"$M\mathbf{g}$", "$O$",
+                  "$N$", r"$\dot\phi$", r"$\dot\psi$"},
+    "feynman_plate": {r"$\mathbf{L}$", r"$\mathbf{e}_3$", r"$\boldsymbol{\omega}$", r"$\theta$", r"wobble $\dot\phi$",
+                      r"spin $\dot\psi$"},
+    "hula_hoop": {"$x_0$", "$r$", r"$\mathbf{e}_3$", "$O$"},
+    "inertia_box": {"$a$", "$b$", "$c$", r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$", "CM"},
+    "foucault_pendulum": {r"$\boldsymbol{\Omega}$", r"$\lambda$", "$x$ (east)", "$y$ (north)", "$z$",
+                          r"$\Omega\sin\lambda$", "equator"},
+    "poinsot_construction": {r"$\mathbf{L}$", r"$\boldsymbol{\omega}$", "$O$", r"$2T/|\mathbf{L}|$", "invariable plane",
+                             "energy ellipsoid", "polhode"},
+}
+
+
+def test_every_system_of_the_book_has_a_diagram():
+    assert set(EXPECTED) | {"chapter_map"} == set(diagrams.__all__)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_diagram_is_a_figure_with_its_labels(name):
+    before = plt.get_fignums()
+    fig = getattr(diagrams, name)()
+    assert isinstance(fig, Figure)
+    assert plt.get_fignums() == before            # not registered with pyplot: shown once in a notebook
+    assert EXPECTED[name] <= labels(fig), EXPECTED[name] - labels(fig)
+    fig.canvas.draw()                             # renders (mathtext parses)
+    # every label lies inside the figure
+    renderer = fig.canvas.get_renderer()
+    W, H = fig.bbox.width, fig.bbox.height
+    for t in fig.findobj(matplotlib.text.Text):
+        if t.get_text():
+            bb = t.get_window_extent(renderer)
+            assert bb.x0 >= -1 and bb.y0 >= -1 and bb.x1 <= W + 1 and bb.y1 <= H + 1, t.get_text()
+
+
+@pytest.mark.parametrize("angles", [(0.6, 1.1), (-0.4, 2.5), (2.0, -1.0)])
+def test_double_pendulum_bobs_are_at_the_physics_positions(angles):
+    th1, th2 = angles
+    fig = diagrams.double_pendulum(theta1=th1, theta2=th2, l1=1.0, l2=1.6, m1=2.0, m2=1.0)
+    r1, r2 = DoublePendulum(m1=2.0, m2=1.0, l1=1.0, l2=1.6).positions(np.array([th1, th2, 0.0, 0.0]))
+    assert np.allclose(centre(fig, "bob1"), r1)
+    assert np.allclose(centre(fig, "bob2"), r2)
+    assert by_gid(fig, "bob1").radius > by_gid(fig, "bob2").radius      # m1 > m2 drawn larger
+
+
+def test_pendulum_angles_from_the_downward_vertical():
+    fig = diagrams.simple_pendulum(theta=0.0, l=1.3)
+    assert np.allclose(centre(fig, "bob"), (0.0, -1.3))                  # hangs below the pivot
+    fig = diagrams.simple_pendulum(theta=0.5, l=1.0)
+    assert np.allclose(centre(fig, "bob"), (np.sin(0.5), -np.cos(0.5)))
+    fig = diagrams.inverted_pendulum(theta=0.0)
+    assert np.allclose(centre(fig, "bob"), (0.0, 1.0))                   # above the pivot
+    fig = diagrams.cartesian_pendulum(theta=0.6, l=2.0)
+    bob = centre(fig, "bob")
+    assert np.allclose(bob, 2.0 * np.array([np.sin(0.6), -np.cos(0.6)]))
+    tension = arrow_end(fig, "tension") - bob
+    assert np.isclose(tension[0] * bob[1] - tension[1] * bob[0], 0.0) and tension @ bob < 0  # along the rod, towards the pivot
+    fig = diagrams.bead_on_hoop(theta=0.0)
+    assert np.allclose(centre(fig, "bead"), (0.0, -1.0))                 # theta from the bottom
+    fig = diagrams.driven_damped_pendulum(phi=0.7)
+    assert np.allclose(centre(fig, "bob"), (np.sin(0.7), -np.cos(0.7)))
+
+
+def test_spherical_pendulum_bob_is_the_physics_position():
+    th, ph, l = 0.6, 2.2, 1.5
+    fig = diagrams.spherical_pendulum(theta=th, phi=ph, l=l)
+    view, screen = fig.camera
+    r = SphericalPendulum(l=l).positions(np.array([th, ph, 0.0, 0.0]))
+    assert np.allclose(centre(fig, "bob"), r @ screen)
+    expected = l * np.array([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), -np.cos(th)])   # below the pivot
+    assert np.allclose(centre(fig, "bob"), expected @ screen)
+
+
+def test_heavy_top_axis_makes_theta_with_the_upward_vertical():
+    th, ph, l = 0.5, 0.9, 1.2
+    fig = diagrams.heavy_top(theta=th, phi=ph, psi=0.3, l=l)
+    view, screen = fig.camera
+    e3 = np.array([np.sin(th) * np.sin(ph), -np.sin(th) * np.cos(ph), np.cos(th)])
+    assert np.isclose(e3 @ [0, 0, 1], np.cos(th))
+    xy = np.column_stack(by_gid(fig, "figure-axis").get_data())
+    assert np.allclose(xy[0], 0.0) and np.allclose(xy[-1], 1.8 * l * e3 @ screen)
+    assert np.allclose(centre(fig, "cm"), l * e3 @ screen)
+    # the theta arc turns the upward vertical into the figure axis
+    arc = by_gid(fig, "theta-arc")._path_original.vertices
+    assert np.allclose(arc[0], 0.55 * l * np.array([0, 0, 1.0]) @ screen)
+    assert np.allclose(arc[-1], 0.55 * l * e3 @ screen)
+    with pytest.raises(ValueError, match="theta"):
+        diagrams.heavy_top(theta=2.0)
+
+
+def test_euler_angle_diagram_follows_the_package_convention():
+    phi, theta, psi = 0.75, 0.6, 0.55
+    fig = diagrams.euler_angles(phi=phi, theta=theta, psi=psi)
+    view, screen = fig.camera
+    R = euler_matrix(phi, theta, psi)
+    for k in range(3):
+        assert np.allclose(arrow_end(fig, f"body-{k + 1}"), 1.05 * R[k] @ screen)
+    nodes = np.column_stack(by_gid(fig, "nodes").get_data())
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    assert np.isclose(N @ R[2], 0.0)                             # the line of nodes is in the body's e1-e2 plane
+    assert np.allclose(nodes[-1], 1.2 * N @ screen)
+    # the psi arc turns N into e1 (right-handed about e3); its last point is along e1
+    psi_arc = by_gid(fig, "psi-arc")._path_original.vertices
+    assert np.allclose(psi_arc[-1], 0.78 * R[0] @ screen, atol=1e-9)
+    theta_arc = by_gid(fig, "theta-arc")._path_original.vertices
+    assert np.allclose(theta_arc[-1], 0.6 * R[2] @ screen, atol=1e-9)
+
+
+def test_rigid_body_axes_are_the_rows_of_R():
+    fig = diagrams.rigid_body_frames(phi=0.2, theta=1.0, psi=-0.4)
+    view, screen = fig.camera
+    R = euler_matrix(0.2, 1.0, -0.4)
+    for k in range(3):
+        assert np.allclose(arrow_end(fig, f"body-{k + 1}"), R[k] @ screen)
+        assert np.allclose(arrow_end(fig, f"space-{k + 1}"), 1.25 * np.eye(3)[k] @ screen)
+
+
+def test_feynman_plate_omega_lies_beyond_L():
+    th = 0.35
+    fig = diagrams.feynman_plate(theta=th)
+    view, screen = fig.camera
+    alpha = np.arctan(2 * np.tan(th))                 # angle of omega from e3 for I3 = 2 I1
+    e3 = np.array([0.0, -np.sin(th), np.cos(th)])
+    w = np.array([0.0, np.sin(alpha - th), np.cos(alpha - th)])
+    assert np.allclose(arrow_end(fig, "e3"), 1.2 * e3 @ screen)
+    assert np.allclose(arrow_end(fig, "omega"), 1.1 * w @ screen)
+    assert np.allclose(arrow_end(fig, "L"), 1.5 * np.array([0, 0, 1.0]) @ screen)
+
+
+def test_poinsot_plane_touches_the_energy_ellipsoid_at_omega():
+    I = np.array([1.0, 2.0, 3.0])
+    w = np.array([0.55, 0.45, 0.75])
+    fig = diagrams.poinsot_construction(I=I, omega0=w)
+    info = fig.poinsot
+    T = 0.5 * w @ (I * w)
+    L = np.linalg.norm(I * w)
+    assert np.isclose(info["T"], T) and np.allclose(info["L"], [0, 0, L])       # L drawn vertical
+    assert np.isclose(info["distance"], 2 * T / L)
+    assert np.isclose(info["contact"][2], 2 * T / L)                            # omega's tip is on the plane
+    assert np.isclose(np.linalg.norm(info["contact"]), np.linalg.norm(w))       # a rotation of omega
+    view, screen = fig.camera
+    assert np.allclose(arrow_end(fig, "omega"), info["contact"] @ screen)
+
+
+def test_foucault_local_frame():
+    lam = np.radians(48.0)
+    fig = diagrams.foucault_pendulum(latitude=lam)
+    view, screen = fig.camera
+    f = fig.local_frame
+    E, N, U = f["east"], f["north"], f["up"]
+    assert np.allclose(np.array([E, N, U]) @ np.array([E, N, U]).T, np.eye(3))   # orthonormal
+    assert np.allclose(np.cross(E, N), U)                                        # x east, y north, z up
+    assert np.isclose(U[2], np.sin(lam)) and np.isclose(E[2], 0.0) and N[2] > 0
+    assert np.allclose(centre(fig, "site"), f["site"] @ screen)
+    for gid, vec in (("east", E), ("north", N), ("up", U)):
+        assert np.allclose(arrow_end(fig, gid), (f["site"] + 0.5 * vec) @ screen)
+    with pytest.raises(ValueError, match="latitude"):
+        diagrams.foucault_pendulum(latitude=2.0)
+
+
+def test_chapter_map_layers_and_reduction():
+    chapters = [("intro", "Introduction", "I"), ("la", "Least action", "I"), ("le", "Lagrange's equations", "I"),
+                ("rb", "Rigid bodies", "II"), ("top", "Heavy top", "II")]
+    edges = [("la", "intro"), ("le", "la"), ("le", "intro"), ("rb", "le"), ("top", "rb"), ("top", "le")]
+    fig = diagrams.chapter_map(chapters, edges)
+    assert fig.layers == {"intro": 0, "la": 1, "le": 2, "rb": 3, "top": 4}
+    gids = {a.get_gid() for a in fig.findobj() if a.get_gid()}
+    assert {"needs-la-intro", "needs-le-la", "needs-rb-le", "needs-top-rb"} <= gids
+    assert "needs-le-intro" not in gids and "needs-top-le" not in gids          # implied, so not drawn
+    assert {"Introduction", "Heavy top", "Lagrange's equations"} <= labels(fig)
+    kept = diagrams.chapter_map(chapters, edges, reduce=False)
+    assert "needs-top-le" in {a.get_gid() for a in kept.findobj() if a.get_gid()}
+    with pytest.raises(ValueError, match="cycle"):
+        diagrams.chapter_map(chapters, edges + [("intro", "top")])
+    with pytest.raises(ValueError, match="not in chapters"):
+        diagrams.chapter_map(chapters, [("la", "nowhere")])
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: diagrams.simple_pendulum(l=-1.0), "l"),
+    (lambda: diagrams.double_pendulum(l2=-0.5), "l2"),
+    (lambda: diagrams.double_pendulum(m1=0.0), "m1"),
+    (lambda: diagrams.spherical_pendulum(l=0.0), "l"),
+    (lambda: diagrams.spherical_pendulum(theta=4.0), "theta"),
+    (lambda: diagrams.heavy_top(l=-1.0), "l"),
+    (lambda: diagrams.inverted_pendulum(l=-2.0), "l"),
+    (lambda: diagrams.bead_on_hoop(R=-1.0), "R"),
+    (lambda: diagrams.bead_on_hoop(omega=-1.0), "omega"),
+    (lambda: diagrams.hula_hoop(x0=1.0, r=1.5), "r"),
+    (lambda: diagrams.inertia_box(a=-1.0), "a"),
+    (lambda: diagrams.spring_mass(x=0.9), "x"),
+    (lambda: diagrams.cartesian_pendulum(theta=2.0), "theta"),
+    (lambda: diagrams.driven_damped_pendulum(l=0.0), "l"),
+    (lambda: diagrams.euler_angles(theta=0.0), "theta"),
+    (lambda: diagrams.poinsot_construction(omega0=(0, 0, 0)), "omega0"),
+    (lambda: diagrams.poinsot_construction(I=(1, -2, 3)), "I2"),
+    (lambda: diagrams.simple_pendulum(theta=float("nan")), "theta"),
+])
+def test_bad_input_is_a_value_error_naming_the_parameter(call, name):
+    with pytest.raises(ValueError, match=name):
+        call()
