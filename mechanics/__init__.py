@@ -15,10 +15,14 @@ from .action import (StationaryPathError, action, action_hessian, second_variati
 from .chaos import (ensemble_lyapunov, ensemble_poincare_section, ensemble_trajectories, flip_time_map,
                     largest_lyapunov, lyapunov_history, poincare_section, separation)
 from .integrate import IntegrationError, Trajectory, simulate
+from .coordinates import (as_plain_symbols, chain_rule_residuals, covariance_residual, substitute_coordinates,
+                          transformation_jacobian)
 from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrange
 from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
                              driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
                              polar_to_cartesian)
+from .noether import (energy_balance, energy_balance_residual, noether_charge, partial_t, relative_drift,
+                      total_derivative)
 from .pendulums import (DoublePendulum, SphericalPendulum, double_pendulum_accelerations,
                         double_pendulum_lagrangian, spherical_pendulum_lagrangian)
 from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
@@ -55,6 +59,17 @@ __all__ = [
     "generalised_momentum",
     "polar_to_cartesian",
     "simulate",
+    "as_plain_symbols",
+    "chain_rule_residuals",
+    "covariance_residual",
+    "substitute_coordinates",
+    "transformation_jacobian",
+    "energy_balance",
+    "energy_balance_residual",
+    "noether_charge",
+    "partial_t",
+    "relative_drift",
+    "total_derivative",
     "StationaryPathError",
     "action",
     "action_hessian",

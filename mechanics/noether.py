@@ -1,0 +1,190 @@
+"""Conservation laws of a Lagrangian system: total and explicit time derivatives, Noether charges.
+
+The chapter on Noether's theorem (report section 2.1.5) needs to tell apart two derivatives of a
+function ``H(q, q', t)`` of the state and the time:
+
+* the **total** derivative along the motion, ``dH/dt = sum_a (dH/dq_a q'_a + dH/dq'_a q''_a) + dH/dt``
+  with ``q''`` taken from the equations of motion (:func:`total_derivative`); ``H`` is conserved
+  exactly when it vanishes;
+* the **explicit** (partial) derivative ``dH/dt`` at fixed ``q`` and ``q'`` (:func:`partial_t`).
+
+Also here: the Noether charge of a one-parameter family of transformations
+(:func:`noether_charge`), the energy-balance identity ``dh/dt = -dL/dt (partial)``
+(:func:`energy_balance_residual` symbolically, :func:`energy_balance` along a trajectory) and
+the relative drift of a sampled quantity (:func:`relative_drift`).
+
+Coordinates are sympy functions ``q_a(t)`` of the system's time symbol; numeric states follow
+the package convention ``y = (q_1..q_n, q'_1..q'_n)``. SI units.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+
+from .integrate import Trajectory
+from .lagrangian import LagrangianSystem
+from .simple_systems import _lambdify_state, energy_function
+
+__all__ = ["total_derivative", "partial_t", "noether_charge", "energy_balance_residual",
+           "energy_balance", "relative_drift"]
+
+
+def _check_system(system) -> LagrangianSystem:
+    if not isinstance(system, LagrangianSystem):
+        raise ValueError(f"system must be a LagrangianSystem, got {type(system).__name__}")
+    return system
+
+
+def total_derivative(system: LagrangianSystem, expr):
+    """Total time derivative of ``expr(q, q', t)`` along the motion of ``system``.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        Supplies the time symbol, the coordinates ``q_a(t)`` and the accelerations.
+    expr : sympy expression
+        A function of the coordinates, their first derivatives and ``t``.
+
+    Returns
+    -------
+    sympy expression
+        ``dH/dt`` by the chain rule, with every ``q_a''`` replaced by the acceleration from the
+        equations of motion (not simplified). ``expr`` is conserved when this simplifies to 0.
+    """
+    system = _check_system(system)
+    t = system.t
+    d = sp.diff(sp.sympify(expr), t)  # the chain rule through q(t) and q'(t)
+    return d.subs({q.diff(t, 2): a for q, a in system.accelerations.items()})
+
+
+def partial_t(system: LagrangianSystem, expr):
+    """Explicit (partial) time derivative of ``expr(q, q', t)``, with ``q`` and ``q'`` held fixed.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        Supplies the time symbol and the coordinates.
+    expr : sympy expression
+        A function of the coordinates, their first derivatives and ``t``.
+
+    Returns
+    -------
+    sympy expression
+        ``dH/dt`` at fixed ``(q, q')``, written again in ``q(t)``, ``q'(t)``. Zero when ``expr``
+        does not depend on ``t`` explicitly (which does **not** make it conserved).
+    """
+    system = _check_system(system)
+    n = len(system.coordinates)
+    qs, us = sp.symbols(f"_pq0:{n}"), sp.symbols(f"_pu0:{n}")
+    plain = sp.sympify(expr).subs(dict(zip(system.velocities, us))).subs(dict(zip(system.coordinates, qs)))
+    d = sp.diff(plain, system.t)
+    return d.subs(dict(zip(qs, system.coordinates))).subs(dict(zip(us, system.velocities)))
+
+
+def noether_charge(system: LagrangianSystem, transformation, parameter):
+    """Noether charge ``I = sum_a (dL/dq'_a) K_a`` of a family of transformations ``q -> Q(q, s)``.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The system whose Lagrangian is transformed.
+    transformation : sequence of sympy expressions
+        ``Q_a(q, s)``, one per coordinate, with ``Q(q, 0) = q``.
+    parameter : sympy Symbol
+        The family parameter ``s``.
+
+    Returns
+    -------
+    charge : sympy expression
+        ``I(q, q', t)`` with the generator ``K_a = dQ_a/ds`` at ``s = 0``.
+    invariance : sympy expression
+        ``L(Q, dQ/dt, t) - L(q, q', t)``, simplified: zero when the family is a symmetry (then
+        ``charge`` is conserved along every motion).
+
+    Raises
+    ------
+    ValueError
+        If the number of components differs from the number of coordinates or ``Q(q, 0) != q``.
+    """
+    system = _check_system(system)
+    Q = [sp.sympify(c) for c in transformation]
+    if len(Q) != len(system.coordinates):
+        raise ValueError(f"transformation must have {len(system.coordinates)} components, got {len(Q)}")
+    if any(sp.simplify(c.subs(parameter, 0) - q) != 0 for c, q in zip(Q, system.coordinates)):
+        raise ValueError("transformation must reduce to the identity at parameter = 0")
+    t = system.t
+    subs = {q.diff(t): c.diff(t) for q, c in zip(system.coordinates, Q)}
+    subs.update({q: c for q, c in zip(system.coordinates, Q)})
+    invariance = sp.simplify(system.L.subs(subs, simultaneous=True) - system.L)
+    K = [c.diff(parameter).subs(parameter, 0) for c in Q]
+    charge = sum(system.momenta[q] * k for q, k in zip(system.coordinates, K))
+    return charge, invariance
+
+
+def energy_balance_residual(system: LagrangianSystem):
+    """Residual of ``dh/dt = -dL/dt (partial) + sum_a q'_a E_a`` for an arbitrary path (should be 0).
+
+    ``h = sum q' dL/dq' - L`` is the energy function and ``E_a = d/dt dL/dq'_a - dL/dq_a`` the
+    Euler-Lagrange expressions; the identity holds by the chain rule alone, for any path, and
+    gives ``dh/dt = -dL/dt`` along solutions (``E_a = 0``).
+
+    Returns
+    -------
+    sympy expression
+        ``dh/dt + dL/dt (partial) - sum_a q'_a E_a``, expanded (identically 0).
+    """
+    system = _check_system(system)
+    euler = sum(v * eq.lhs for v, eq in zip(system.velocities, system.equations))
+    return sp.expand(sp.diff(system.energy_function, system.t) + partial_t(system, system.L) - euler)
+
+
+def energy_balance(system: LagrangianSystem, trajectory: Trajectory, parameter_values: Mapping | None = None):
+    """Change of the energy function along a trajectory, and the same change from ``-dL/dt (partial)``.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The symbolic system (its ``L`` may depend on ``t``).
+    trajectory : Trajectory
+        A solution of ``system.to_numeric(parameter_values)``, ``y = (q..., q'...)``.
+    parameter_values : mapping, optional
+        Numeric values of the parameters of ``L`` (as for ``to_numeric``).
+
+    Returns
+    -------
+    delta_h : ndarray, shape (N,)
+        ``h(t) - h(t_0)`` (J).
+    work : ndarray, shape (N,)
+        ``-integral_{t_0}^{t} dL/dt (partial) dt'`` by the trapezoid rule (J); equal to
+        ``delta_h`` up to the quadrature and integration error.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    system = _check_system(system)
+    if not isinstance(trajectory, Trajectory):
+        raise ValueError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
+    values = dict(parameter_values or {})
+    h = energy_function(system, values)(trajectory.t, trajectory.y)
+    dLdt = _lambdify_state(system, partial_t(system, system.L), values)(trajectory.t, trajectory.y)
+    work = -cumulative_trapezoid(dLdt, trajectory.t, initial=0.0)
+    return h - h[0], work
+
+
+def relative_drift(values) -> np.ndarray:
+    """Relative drift ``|I(t) - I(t_0)| / max |I|`` of a sampled quantity ``I`` (shape ``(N,)``).
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is empty, not finite, or identically zero (no scale to compare with).
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
+        raise ValueError("values must be a non-empty 1-d array of finite numbers")
+    scale = np.max(np.abs(v))
+    if scale == 0.0:
+        raise ValueError("values must not be identically zero (the drift is relative to max |values|)")
+    return np.abs(v - v[0]) / scale
