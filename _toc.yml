@@ -26,6 +26,7 @@ parts:
       - file: book/04_conclusion
   - caption: Appendices
     chapters:
+      - file: book/notation
       - file: book/A1_matlab_listings
       - file: book/A2_long_time_integration
       - file: book/errata
