@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 __all__ = ["BOOK_COLORS", "book_rc", "box_faces", "frame_indices", "jshtml_animation", "offline_player",
-           "orthographic_view", "use_book_style"]
+           "orthographic_view", "player_icon", "use_book_style"]
 
 #: The book's colour cycle: the Okabe-Ito palette (distinguishable with the common colour-vision
 #: deficiencies and in greyscale print), without its yellow, which is too faint on white.
@@ -29,7 +29,6 @@ def book_rc() -> dict:
     return {
         "figure.figsize": (6.4, 4.0),
         "figure.dpi": 100,
-        "savefig.dpi": 200,
         "figure.constrained_layout.use": True,
         "font.size": 10.0,
         "axes.titlesize": 11.0,
@@ -168,13 +167,15 @@ def orthographic_view(elev: float, azim: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: float = 20.0,
-                     embed_limit_mb: float = 8.0):
+                     embed_limit_mb: float = 8.0, density: float | None = None, budget_mb: float = 4.0):
     """Render an animation of ``fig`` to an :class:`IPython.display.HTML` object.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure, with its artists already created.
+        The figure, with its artists already created; it is shown at its size in pixels
+        (``figsize * fig.dpi``). Its layout is computed once, for the first frame, and then
+        kept (a layout engine re-run on every frame would cost time and make the plot jump).
     update : callable
         ``update(frame) -> iterable of artists``; changes the artists' data in place.
     frames : int or sequence
@@ -183,46 +184,103 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
         Frames per second of the player.
     embed_limit_mb : float
         Upper limit of the embedded animation size, in MB.
+    density : float in [1, 4], optional
+        Pixels per displayed pixel of the frames: the frames are rendered at ``density * fig.dpi``
+        and the player shows them at the figure's size, so ``density=2`` is sharp on
+        high-density screens. By default the largest of 2, 1.5 and 1 whose estimated size
+        (from the first frame) stays within ``budget_mb``.
+    budget_mb : float
+        Size the automatic ``density`` aims to stay below, in MB.
 
     Returns
     -------
     IPython.display.HTML
         A self-contained JavaScript player that works in the static book and offline in
         JupyterLab: matplotlib's player links its button icons (Font Awesome) from a CDN, so
-        the link is dropped and the icons are drawn as Unicode symbols instead.
+        the link is dropped and the icons are drawn as inline SVG (:func:`offline_player`).
     """
+    import io
+    import tempfile
+    from pathlib import Path
+
     import matplotlib
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation
+    from matplotlib.animation import FuncAnimation, HTMLWriter
     from IPython.display import HTML
 
+    frame_list = list(range(frames)) if isinstance(frames, (int, np.integer)) else list(frames)
+    if not frame_list:
+        raise ValueError("frames must not be empty")
+    if density is not None and not (1.0 <= float(density) <= 4.0):
+        raise ValueError(f"density must lie in [1, 4], got {density!r}")
+    update(frame_list[0])
+    fig.canvas.draw()                                   # the layout of the first frame ...
+    if fig.get_layout_engine() is not None:
+        fig.set_layout_engine("none")                   # ... is kept for all frames
+    if density is None:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=2 * fig.dpi)
+        per_frame_2x = len(buf.getvalue()) * 4 / 3      # base64
+        density = 1.0
+        for d, factor in ((2.0, 1.0), (1.5, 0.6)):      # PNG bytes grow about like the pixel count
+            if per_frame_2x * factor * len(frame_list) <= budget_mb * 1e6:
+                density = d
+                break
     matplotlib.rcParams["animation.embed_limit"] = embed_limit_mb
-    anim = FuncAnimation(fig, update, frames=frames, interval=1000.0 / fps, blit=False)
-    html = offline_player(anim.to_jshtml(fps=fps, default_mode="loop"))
+    anim = FuncAnimation(fig, update, frames=frame_list, interval=1000.0 / fps, blit=False,
+                         cache_frame_data=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp, "animation.html")
+        writer = HTMLWriter(fps=fps, embed_frames=True, default_mode="loop")
+        anim.save(str(path), writer=writer, dpi=fig.dpi * float(density))
+        html = path.read_text(encoding="utf-8")
+    width = int(round(fig.get_size_inches()[0] * fig.dpi))
+    html = re.sub(r'<img id="(_anim_img\w+)"', rf'<img id="\1" style="width: {width}px; max-width: 100%; height: auto"',
+                  html, count=1)
+    html = offline_player(html)
     plt.close(fig)
     return HTML(html)
 
 
 _FA_LINK = re.compile(r"<link\b[^>]*font-awesome[^>]*>\s*", re.IGNORECASE)
-_FA_ICON = re.compile(r'<i class="fa (fa-[a-z-]+)(?: fa-flip-horizontal)?"></i>')
-_GLYPHS = {"fa-minus": "\u2212", "fa-plus": "+", "fa-fast-backward": "\u23ee", "fa-step-backward": "\u23f4\u2759",
-           "fa-pause": "\u23f8", "fa-step-forward": "\u2759\u23f5", "fa-fast-forward": "\u23ed"}
+_FA_ICON = re.compile(r'<i class="fa (fa-[a-z-]+)( fa-flip-horizontal)?"></i>')
+
+#: Inline SVG bodies (viewBox 0 0 16 16, drawn in the button's text colour) of the player's icons.
+_SVG_SHAPES = {
+    "fa-minus": '<rect x="2" y="7" width="12" height="2"/>',
+    "fa-plus": '<rect x="2" y="7" width="12" height="2"/><rect x="7" y="2" width="2" height="12"/>',
+    "fa-fast-backward": '<rect x="1" y="2" width="2" height="12"/><polygon points="9,2 3,8 9,14"/>'
+                        '<polygon points="15,2 9,8 15,14"/>',
+    "fa-step-backward": '<rect x="3" y="2" width="2.5" height="12"/><polygon points="13,2 5.5,8 13,14"/>',
+    "fa-play-reverse": '<polygon points="13,2 3,8 13,14"/>',
+    "fa-pause": '<rect x="3" y="2" width="3.5" height="12"/><rect x="9.5" y="2" width="3.5" height="12"/>',
+    "fa-play": '<polygon points="3,2 13,8 3,14"/>',
+    "fa-step-forward": '<polygon points="3,2 10.5,8 3,14"/><rect x="10.5" y="2" width="2.5" height="12"/>',
+    "fa-fast-forward": '<polygon points="1,2 7,8 1,14"/><polygon points="7,2 13,8 7,14"/>'
+                       '<rect x="13" y="2" width="2" height="12"/>',
+}
+
+
+def player_icon(name: str) -> str:
+    """The inline SVG of one player button (``name`` a Font Awesome 4 icon name, e.g. ``"fa-play"``)."""
+    shape = _SVG_SHAPES[name]
+    return ('<svg class="anim-icon" viewBox="0 0 16 16" width="14" height="14" fill="currentColor" '
+            'aria-hidden="true" focusable="false" style="vertical-align: middle">' + shape + "</svg>")
 
 
 def offline_player(html: str) -> str:
-    """Make matplotlib's ``to_jshtml`` player independent of the network.
+    """Make matplotlib's ``to_jshtml`` player independent of the network and of fonts.
 
     Removes the Font Awesome stylesheet link (a CDN) and replaces each ``<i class="fa ...">``
-    icon by a Unicode symbol; the reverse-play button gets a left-pointing triangle.
+    icon by an inline SVG drawing (:func:`player_icon`), so every button shows its icon on any
+    system, whatever fonts it has; the reverse-play button gets a left-pointing triangle.
     """
     html = _FA_LINK.sub("", html)
 
-    def glyph(match):
+    def icon(match):
         name = match.group(1)
-        if name == "fa-play":
-            sym = "\u25c0" if "flip-horizontal" in match.group(0) else "\u25b6"
-        else:
-            sym = _GLYPHS.get(name, "\u2022")
-        return f'<span aria-hidden="true">{sym}</span>'
+        if name == "fa-play" and match.group(2):
+            name = "fa-play-reverse"
+        return player_icon(name) if name in _SVG_SHAPES else player_icon("fa-play")
 
-    return _FA_ICON.sub(glyph, html)
+    return _FA_ICON.sub(icon, html)

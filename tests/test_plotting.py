@@ -118,3 +118,45 @@ def test_book_html_sizes_dense_figures_by_width_only():
     book_html.keep_aspect_ratio(None, doc, "x")
     assert dense.get("width") == "411" and "height" not in dense
     assert scaled.get("height") == "20"
+
+
+def _player(n_frames=3, **kw):
+    fig, ax = plt.subplots(figsize=(2, 1.5), dpi=40)
+    (line,) = ax.plot([0, 1], [0, 0])
+    return jshtml_animation(fig, lambda i: (line.set_ydata([0, i]),), n_frames, **kw).data
+
+
+def test_every_player_button_has_an_inline_svg_icon_and_no_font_or_cdn():
+    html = _player()
+    buttons = re.findall(r'<button title="([^"]+)"[^>]*>(.*?)</button>', html, re.DOTALL)
+    assert len(buttons) == 9
+    for title, body in buttons:
+        assert re.fullmatch(r'\s*<svg class="anim-icon" viewBox="0 0 16 16"[^>]*>(<(rect|polygon)[^>]*/>)+</svg>\s*',
+                            body), f"{title}: {body!r}"
+        assert 'fill="currentColor"' in body and 'aria-hidden="true"' in body
+    icons = dict(buttons)
+    assert icons["Play"] != icons["Play backwards"] and icons["First frame"] != icons["Last frame"]
+    assert "font-awesome" not in html.lower() and 'class="fa' not in html
+    assert not re.search(r"(src|href)=[\"'](https?:)?//", html)
+    assert "\u23f8" not in html and "\u23ee" not in html          # no glyphs that need a font
+
+
+def test_animation_frames_are_dense_and_shown_at_the_figure_size():
+    import base64
+    import io
+
+    from PIL import Image
+
+    html = _player(density=2)
+    frames = re.findall(r'data:image/png;base64,([^"]+)"', html)
+    w, h = Image.open(io.BytesIO(base64.b64decode(frames[0]))).size
+    assert (w, h) == (160, 120)                                    # 2 x (2 in x 40 dpi, 1.5 in x 40 dpi)
+    assert re.search(r'<img id="_anim_img\w+" style="width: 80px;', html)
+    html = _player(n_frames=2)                                     # automatic: small, so 2x
+    w, _ = Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size
+    assert w == 160
+    html = _player(n_frames=2, budget_mb=1e-4)                     # over the budget: 1x
+    w, _ = Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size
+    assert w == 80
+    with pytest.raises(ValueError, match="density"):
+        _player(density=8)
