@@ -237,6 +237,7 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
     width = int(round(fig.get_size_inches()[0] * fig.dpi))
     html = re.sub(r'<img id="(_anim_img\w+)"', rf'<img id="\1" style="width: {width}px; max-width: 100%; height: auto"',
                   html, count=1)
+    html = re.sub(r"(input\[type=range\]\.anim-slider \{\s*width: )\d+px", rf"\g<1>{max(width, 200)}px", html, count=1)
     html = offline_player(html)
     plt.close(fig)
     return HTML(html)

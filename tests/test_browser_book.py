@@ -256,3 +256,59 @@ def test_every_other_page(browser, book, site):
             problems[rel] = check_page(browser, f"{site}/{rel}")
     problems = {k: v for k, v in problems.items() if v}
     assert not problems, "\n".join(f"{k}: {v}" for k, v in problems.items())
+
+
+ICON_REPORT_JS = """() => Array.from(document.querySelectorAll('div.animation .anim-buttons button')).map(b => {
+  const svg = b.querySelector('svg');
+  const r = svg ? svg.getBoundingClientRect() : null;
+  const fill = svg ? getComputedStyle(svg).fill : '';
+  return {title: b.title, svg: !!svg, w: r ? r.width : 0, h: r ? r.height : 0, fill: fill,
+          shapes: svg ? svg.querySelectorAll('rect, polygon, path').length : 0,
+          text: b.textContent.trim()};
+})"""
+
+
+def _inked_pixels(png: bytes) -> int:
+    """Pixels of a button screenshot that differ clearly from its background (its most common colour)."""
+    import io
+
+    from PIL import Image
+
+    im = Image.open(io.BytesIO(png)).convert("L")
+    hist = im.histogram()
+    background = max(range(256), key=hist.__getitem__)
+    return sum(n for level, n in enumerate(hist) if abs(level - background) > 60)
+
+
+def test_every_animation_button_draws_its_icon(browser, book, site):
+    """Each of the nine player buttons of every animation shows an SVG icon that is really painted.
+
+    A font-dependent glyph can be an empty box on a reader's system; the icons are inline SVG, and
+    here each must have a non-zero box, a painted fill and visible ink in a screenshot of the button.
+    """
+    pages = [p for p in sorted(book.rglob("*.html")) if not SKIP_DIRS & set(p.relative_to(book).parts)
+             and 'class="animation"' in p.read_text(encoding="utf-8", errors="replace")]
+    if not pages:
+        pytest.skip("the build has no animation")
+    problems = []
+    for path in pages:
+        rel = path.relative_to(book).as_posix()
+        with browser.page() as (page, errors):
+            page.goto(f"{site}/{rel}", wait_until="load")
+            buttons = page.evaluate(ICON_REPORT_JS)
+            if len(buttons) % 9 or not buttons:
+                problems.append(f"{rel}: {len(buttons)} player buttons (9 per animation expected)")
+            for b in buttons:
+                if not b["svg"] or b["w"] <= 0 or b["h"] <= 0 or not b["shapes"]:
+                    problems.append(f"{rel}: button {b['title']!r} has no drawn SVG icon ({b})")
+                elif b["fill"] in ("none", "rgba(0, 0, 0, 0)", "transparent"):
+                    problems.append(f"{rel}: button {b['title']!r} icon is not painted (fill {b['fill']})")
+            first = page.locator("div.animation").first
+            first.scroll_into_view_if_needed()
+            for k in range(min(9, first.locator(".anim-buttons button").count())):
+                button = first.locator(".anim-buttons button").nth(k)
+                ink = _inked_pixels(button.screenshot())
+                if ink < 12:
+                    problems.append(f"{rel}: the icon of {button.get_attribute('title')!r} shows no ink ({ink} px)")
+            problems += [f"{rel}: {e}" for e in errors]
+    assert not problems, "\n".join(problems)

@@ -152,6 +152,7 @@ def test_animation_frames_are_dense_and_shown_at_the_figure_size():
     w, h = Image.open(io.BytesIO(base64.b64decode(frames[0]))).size
     assert (w, h) == (160, 120)                                    # 2 x (2 in x 40 dpi, 1.5 in x 40 dpi)
     assert re.search(r'<img id="_anim_img\w+" style="width: 80px;', html)
+    assert re.search(r"\.anim-slider \{\s*width: 200px", html)                # the slider spans the picture
     html = _player(n_frames=2)                                     # automatic: small, so 2x
     w, _ = Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size
     assert w == 160
