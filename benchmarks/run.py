@@ -17,7 +17,9 @@ Figures (issue 6):
 2. a 200 x 200 flip-time map over 10 s: ``flip_time_map`` versus a straightforward
    numpy-vectorised RK4 over the whole grid at step 0.01, and the flip/no-flip agreement of
    the fast map with a run at a quarter of the step;
-3. one slider move in the double-pendulum explorer (recompute + PNG render), median;
+3. one slider move in the double-pendulum explorer (recompute + PNG render), median; and
+   every explorer of ``mechanics.widgets``: the median and the slowest of moves of every slider
+   (blitted, as the book runs them), side by side with the same moves redrawn in full;
 4. the structure-preserving integrator: 10^5 Gauss-Legendre steps, energy error;
 5. cold start: a fresh interpreter importing the package and running figure 1 once, with
    the compiled code cached on disk and with an empty cache (everything compiled).
@@ -218,6 +220,73 @@ def bench_widget(results, repeat):
         baseline_name="", notes="includes building the numeric system for the new parameters"))
 
 
+# every explorer: name -> (factory, keyword arguments of the benchmark)
+EXPLORERS = {
+    "free rigid body": ("explore_free_rigid_body", {}),
+    "action": ("explore_action", {}),
+    "heavy top": ("explore_heavy_top", {}),
+    "spherical pendulum": ("explore_spherical_pendulum", {}),
+    "double pendulum": ("explore_double_pendulum", {}),
+    "coordinates": ("explore_coordinates", {}),
+    "noether": ("explore_noether", {}),
+}
+
+
+def _slider_moves(explorer, per_slider):
+    """``per_slider`` new values for every control, a few steps apart and inside its range."""
+    moves = []
+    for key, w in explorer.controls.items():
+        step = float(getattr(w, "step", 1) or 1)
+        if isinstance(w.value, int):
+            step = 1.0
+        v = float(w.value)
+        sign = 1.0 if v + 3 * per_slider * step <= w.max else -1.0
+        for k in range(1, per_slider + 1):
+            moves.append((key, v + sign * 3 * k * step))
+    return moves
+
+
+def _time_moves(explorer, moves):
+    wall, cpu, failed = [], [], 0
+    for key, value in moves:
+        w = explorer.controls[key]
+        value = type(w.value)(value) if isinstance(w.value, int) else value
+        n = explorer.n_updates
+        t0, c0 = time.perf_counter(), time.process_time()
+        w.value = value                      # observe -> Explorer.refresh: recompute, artists, PNG
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+        failed += explorer.n_updates == n
+    return wall, cpu, failed
+
+
+def bench_explorers(results, per_slider):
+    """Every explorer, every slider: blitted moves against the same moves with a full redraw."""
+    from mechanics import widgets
+
+    for label, (factory, kwargs) in EXPLORERS.items():
+        make = getattr(widgets, factory)
+        fast, slow = make(**kwargs), make(**kwargs)
+        slow.blit = False                    # the baseline: a full savefig on every move
+        for ex in (fast, slow):              # warm up: one move of every slider
+            _time_moves(ex, _slider_moves(ex, 1))
+        moves = _slider_moves(fast, per_slider)
+        wall, cpu, failed = _time_moves(fast, moves)
+        wall_ref, cpu_ref, _ = _time_moves(slow, moves)
+        med, med_ref = statistics.median(wall), statistics.median(wall_ref)
+        worst = max(zip(wall, moves))
+        results.append(dict(
+            name=f"explorer '{label}' ({factory}): one slider move, median over all sliders",
+            figure=med, baseline=med_ref, unit="s", ratio=med_ref / med, target="<= 50 ms, none > 100 ms",
+            baseline_name="the same moves, each a full redraw (savefig) instead of a blitted one",
+            notes=(f"{len(moves)} moves of {len(fast.controls)} sliders; slowest {1e3 * worst[0]:.1f} ms "
+                   f"({worst[1][0]}); CPU time median {1e3 * statistics.median(cpu):.1f} ms, slowest "
+                   f"{1e3 * max(cpu):.1f} ms (full redraw: {1e3 * statistics.median(cpu_ref):.1f} ms, "
+                   f"{1e3 * max(cpu_ref):.1f} ms); {failed} moves refused with a message"),
+            median_ms=1e3 * med, max_ms=1e3 * worst[0], cpu_median_ms=1e3 * statistics.median(cpu),
+            cpu_max_ms=1e3 * max(cpu), full_median_ms=1e3 * med_ref, full_cpu_median_ms=1e3 * statistics.median(cpu_ref)))
+
+
 # ------------------------------------------------------------------------------------------ 4
 def bench_long_run(results):
     dp = DoublePendulum()
@@ -279,6 +348,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 x 100 flip map and fewer repeats")
     ap.add_argument("--skip-cold", action="store_true", help="skip the cold-start subprocesses")
+    ap.add_argument("--only", choices=["single", "flip", "explorer", "explorers", "long", "cold"], action="append",
+                    help="run only these figures (repeatable)")
     args = ap.parse_args(argv)
     if not _compiled.numba_enabled():
         print("numba is not available or disabled: the fast paths cannot be measured", file=sys.stderr)
@@ -288,9 +359,15 @@ def main(argv=None):
     steps = [("single trajectory", lambda: bench_single(results, repeat)),
              ("flip-time map", lambda: bench_flip(results, 100 if args.quick else 200, 10.0)),
              ("explorer", lambda: bench_widget(results, 5 if args.quick else 11)),
+             ("explorers", lambda: bench_explorers(results, 2 if args.quick else 3)),
              ("long run", lambda: bench_long_run(results))]
     if not args.skip_cold:
         steps.append(("cold start", lambda: bench_cold(results)))
+    if args.only:
+        keys = {"single": "single trajectory", "flip": "flip-time map", "explorer": "explorer",
+                "explorers": "explorers", "long": "long run", "cold": "cold start"}
+        wanted = {keys[k] for k in args.only}
+        steps = [(label, step) for label, step in steps if label in wanted]
     for label, step in steps:
         t0 = time.perf_counter()
         print(f"... {label}", file=sys.stderr, flush=True)
@@ -316,8 +393,9 @@ def main(argv=None):
                 numba_threads=_numba_threads(), time=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                 load_average=os.getloadavg() if hasattr(os, "getloadavg") else None,
                 mechanics=mechanics.__version__, quick=args.quick)
-    (out_dir / "benchmarks.json").write_text(json.dumps(dict(meta=meta, results=results), indent=2))
-    print(f"\nwritten: {out_dir / 'benchmarks.json'}")
+    name = "benchmarks.json" if not args.only else f"benchmarks-{'-'.join(sorted(args.only))}.json"
+    (out_dir / name).write_text(json.dumps(dict(meta=meta, results=results), indent=2))
+    print(f"\nwritten: {out_dir / name}")
     return 0
 
 

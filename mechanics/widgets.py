@@ -9,8 +9,13 @@ Every explorer follows one pattern, implemented once in :class:`Explorer`:
 * invalid combinations (``ValueError`` from the package) show a short message in
   the explorer instead of a traceback, and the figure keeps its last valid state;
 * in a live kernel the explorer displays as widgets; in the static book (no
-  kernel) its display falls back to a PNG of the default figure, so every
-  explorer cell leaves a figure on the page.
+  kernel) its display falls back to a PNG of the default figure (at twice the
+  pixel density of its displayed size), so every explorer cell leaves a figure on
+  the page;
+* every explorer blits (``Explorer(blit=True)``): the artists a slider changes are
+  marked animated and redrawn over a cached background, and the axes limits change
+  only when the data leave them or fill too little of them (:func:`fit_limits`), so
+  most moves redraw only the curves. ``benchmarks/run.py`` measures every explorer.
 """
 
 from __future__ import annotations
@@ -22,8 +27,8 @@ from typing import Callable, Mapping
 
 import ipywidgets as widgets
 
-__all__ = ["Explorer", "render_png", "explore_free_rigid_body", "explore_action", "explore_spherical_pendulum",
-           "explore_double_pendulum", "explore_coordinates", "explore_noether"]
+__all__ = ["Explorer", "render_png", "explore_free_rigid_body", "explore_action", "explore_heavy_top",
+           "explore_spherical_pendulum", "explore_double_pendulum", "explore_coordinates", "explore_noether"]
 
 
 def render_png(fig, dpi: float = 80, *, compress_level: int = 6) -> bytes:
@@ -34,6 +39,89 @@ def render_png(fig, dpi: float = 80, *, compress_level: int = 6) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": int(compress_level)})
     return buf.getvalue()
+
+
+def _nice_step(x: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 times a power of ten that is >= ``x`` (> 0)."""
+    import math
+
+    e = math.floor(math.log10(x))
+    for m in (1.0, 2.0, 2.5, 5.0, 10.0):
+        if m * 10.0**e >= x * (1 - 1e-12):
+            return m * 10.0**e
+    return 10.0 ** (e + 1)  # pragma: no cover
+
+
+def fit_limits(ax, lo, hi, *, axis: str = "y", log: bool = False, symmetric: bool = False, pad: float = 0.08,
+               min_fill: float = 0.35) -> bool:
+    """Make the ``axis`` limits of ``ax`` contain ``[lo, hi]``, changing them only when needed.
+
+    The limits are kept while the data lie inside them and span at least ``min_fill`` of them;
+    otherwise they are set to the data padded by ``pad`` and rounded outwards to a round step
+    (whole decades on a log axis; symmetric about 0 with ``symmetric=True``). Fewer limit
+    changes mean fewer full redraws of a blitted explorer, and a calmer picture for the reader.
+    Returns whether the limits changed.
+    """
+    import math
+
+    get = ax.get_ylim if axis == "y" else ax.get_xlim
+    set_ = ax.set_ylim if axis == "y" else ax.set_xlim
+    lo, hi = float(lo), float(hi)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return False
+    if log:
+        lo, hi = math.log10(max(lo, 1e-300)), math.log10(max(hi, 1e-300))
+        a, b = (math.log10(max(v, 1e-300)) for v in get())
+    else:
+        a, b = get()
+    if symmetric:
+        m = max(abs(lo), abs(hi))
+        lo, hi = -m, m
+    span = hi - lo
+    if a <= lo and hi <= b and span >= min_fill * (b - a) and b > a:
+        return False
+    span = max(span, 1e-9 * max(abs(lo), abs(hi)), 1e-300) if not log else max(span, 1.0)
+    new_lo, new_hi = lo - pad * span, hi + pad * span
+    if log:
+        new_lo, new_hi = math.floor(new_lo), math.ceil(new_hi)
+        set_(10.0**new_lo, 10.0**new_hi)
+        return True
+    step = _nice_step((new_hi - new_lo) / 5)
+    new_lo, new_hi = math.floor(new_lo / step) * step, math.ceil(new_hi / step) * step
+    if symmetric:
+        m = max(-new_lo, new_hi)
+        new_lo, new_hi = -m, m
+    set_(new_lo, new_hi)
+    return True
+
+
+def fit_scale(current: float, r: float, *, min_fill: float = 0.6) -> float:
+    """A round half-width for a symmetric 3-D box holding radius ``r``, kept at ``current`` if it fits."""
+    import math
+
+    if current and min_fill * current <= r <= current:
+        return current
+    if not (r > 0 and math.isfinite(r)):
+        return current or 1.0
+    target = 1.05 * r
+    e = math.floor(math.log10(target))
+    for m in (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0):
+        if m * 10.0**e >= target:
+            return m * 10.0**e
+    return 10.0 ** (e + 1)  # pragma: no cover
+
+
+#: Legends of the explorers: opaque and at a fixed place, so that a blitted move can paste the
+#: legend back from the cached background instead of redrawing it.
+_LEGEND = dict(fontsize=8, frameon=True, framealpha=1.0, edgecolor="0.8")
+
+
+def _no_offset_text(ax):
+    """Tick labels like ``2e-10`` instead of an offset text (``1e-10`` above the axis), which would
+    move an animated title at every redraw."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: "0" if v == 0 else f"{v:.2g}"))
 
 
 def _persistent_agg_canvas(fig):
@@ -80,6 +168,9 @@ class Explorer:
     n_updates : int
         Number of successful updates (useful in tests).
     """
+
+    #: Nominal resolution of the static PNG in the book (rendered at twice this: 2x density).
+    STATIC_DPI = 100
 
     def __init__(self, figure, controls: Mapping[str, widgets.ValueWidget], update: Callable, *, dpi: float = 80,
                  blit: bool = False):
@@ -144,19 +235,38 @@ class Explorer:
         if fig.dpi != self.dpi:
             fig.set_dpi(self.dpi)
         key = self._layout_key()
+        renderer = canvas.get_renderer()
         if self._background is None or key != self._background_key:
             canvas.draw()                       # everything except the animated artists
             self._background = canvas.copy_from_bbox(fig.bbox)
             self._background_key = key
+            # legends with an opaque frame are pasted back from the background after the curves;
+            # others are redrawn
+            self._legends = []
+            for ax in fig.axes:
+                legend = ax.get_legend()
+                if legend is not None and legend.get_visible():
+                    frame = legend.get_frame()
+                    opaque = legend.get_frame_on() and frame.get_alpha() in (None, 1.0) \
+                        and frame.get_facecolor()[3] == 1.0
+                    box = legend.get_window_extent(renderer).expanded(1.0, 1.0).padded(1.5)
+                    self._legends.append((ax, legend, opaque, box))
         else:
             canvas.restore_region(self._background)
+        for ax in fig.axes:
+            if (ax.title.get_animated() and hasattr(ax, "_update_title_position")
+                    and ax.yaxis.offsetText.get_visible() and ax.yaxis.offsetText.get_text()):
+                # set_title puts the title back at y = 1; a full draw lifts it above an offset text
+                ax._update_title_position(renderer)
         for ax in fig.axes:
             for artist in ax.get_children():
                 if artist.get_animated() and artist.get_visible():
                     ax.draw_artist(artist)
-            legend = ax.get_legend()
-            if legend is not None:
-                ax.draw_artist(legend)          # keep the legend above the redrawn curves
+        for ax, legend, opaque, box in self._legends:   # keep the legends above the redrawn curves
+            if opaque:
+                canvas.restore_region(self._background, bbox=box.extents, xy=(box.x0, box.y0))
+            else:
+                ax.draw_artist(legend)
         buf = io.BytesIO()
         Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buf, format="png", compress_level=1)
         return buf.getvalue()
@@ -174,9 +284,11 @@ class Explorer:
         if isinstance(bundle, tuple):
             bundle = bundle[0]
         bundle = dict(bundle)
-        bundle["image/png"] = base64.b64encode(render_png(self.figure, 100)).decode("ascii")
+        png = render_png(self.figure, 2 * self.STATIC_DPI)
+        bundle["image/png"] = base64.b64encode(png).decode("ascii")
         bundle["text/plain"] = f"<{type(self).__name__}: run the notebook live to use the sliders>"
-        return bundle
+        width, height = (int(round(v * self.STATIC_DPI)) for v in self.figure.get_size_inches())
+        return bundle, {"image/png": {"width": width, "height": height}}
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__}: run the notebook live to use the sliders>"
@@ -200,17 +312,19 @@ def explore_free_rigid_body(I1: float = 1.0, I2: float = 2.0, I3: float = 3.0, o
     fig = Figure(figsize=(9.5, 4.0), layout="constrained")
     ax = fig.add_subplot(1, 2, 1)
     ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    ax3.computed_zorder = False      # drawing order = creation order, as in a blitted move
     t = np.linspace(0.0, t_max, 1200)
-    lines = [ax.plot(t, 0 * t, color=c, label=rf"$\omega_{k}$")[0]
+    lines = [ax.plot(t, 0 * t, color=c, label=rf"$\omega_{k}$", animated=True)[0]
              for k, c in zip((1, 2, 3), ("C0", "C1", "C2"))]
     ax.set_xlabel("t (s)")
     ax.set_ylabel(r"body angular velocity $\omega_a$ (rad/s)")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="upper right", **_LEGEND)
     n = 12
-    mesh_u = [ax3.plot([], [], [], color="0.75", lw=0.5)[0] for _ in range(n)]
-    mesh_v = [ax3.plot([], [], [], color="0.75", lw=0.5)[0] for _ in range(2 * n)]
-    path = ax3.plot([], [], [], color="C3", lw=1.5, label="polhode")[0]
-    start = ax3.plot([], [], [], "ko", ms=4)[0]
+    mesh = ax3.plot([], [], [], color="0.75", lw=0.5, animated=True)[0]     # all mesh lines, NaN-separated
+    path = ax3.plot([], [], [], color="C3", lw=1.5, label="polhode", animated=True)[0]
+    start = ax3.plot([], [], [], "ko", ms=4, animated=True)[0]
+    ax.title.set_animated(True)
+    box = {"r": 0.0}
     ax3.set_xlabel(r"$\omega_1$")
     ax3.set_ylabel(r"$\omega_2$")
     ax3.set_zlabel(r"$\omega_3$")
@@ -221,24 +335,26 @@ def explore_free_rigid_body(I1: float = 1.0, I2: float = 2.0, I3: float = 3.0, o
         w0 = np.array([omega1, omega2, omega3])
         if not np.any(w0):
             raise ValueError("the angular velocity must not be zero")
-        w = simulate(body.rhs, w0, (0.0, t_max), t_eval=t, rtol=1e-9, atol=1e-11).y
+        w = simulate(body.rhs, w0, (0.0, t_max), t_eval=t, rtol=1e-8, atol=1e-10).y
         for line, wk in zip(lines, w):
             line.set_ydata(wk)
-        wmax = 1.1 * np.max(np.abs(w))
-        ax.set_ylim(-wmax, wmax)
+        fit_limits(ax, -np.max(np.abs(w)), np.max(np.abs(w)), symmetric=True)
         T = intermediate_axis_flip_period(I1, I2, I3, w0)
         ax.set_title(f"exact period T = {T:.3f} s" if np.isfinite(T) else "separatrix: T infinite", fontsize=10)
         X, Y, Z = energy_ellipsoid(I1, I2, I3, body.energy(w0), n=n)
-        for k, line in enumerate(mesh_u):
-            line.set_data_3d(X[k], Y[k], Z[k])
-        for k, line in enumerate(mesh_v):
-            line.set_data_3d(X[:, k], Y[:, k], Z[:, k])
+        pieces = [np.hstack([np.vstack([A[k] for A in (X, Y, Z)]), np.full((3, 1), np.nan)]) for k in range(n)]
+        pieces += [np.hstack([np.vstack([A[:, k] for A in (X, Y, Z)]), np.full((3, 1), np.nan)])
+                   for k in range(X.shape[1])]
+        xyz = np.hstack(pieces)
+        mesh.set_data_3d(xyz[0], xyz[1], xyz[2])
         path.set_data_3d(w[0], w[1], w[2])
         start.set_data_3d([w0[0]], [w0[1]], [w0[2]])
-        r = max(np.max(np.abs(X)), np.max(np.abs(Y)), np.max(np.abs(Z)))
-        for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-            setter(-r, r)
-        ax3.set_box_aspect((1, 1, 1))
+        r = fit_scale(box["r"], max(np.max(np.abs(X)), np.max(np.abs(Y)), np.max(np.abs(Z))))
+        if r != box["r"]:
+            box["r"] = r
+            for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
+                setter(-r, r)
+            ax3.set_box_aspect((1, 1, 1))
 
     slider = _float_slider
     controls = {
@@ -249,7 +365,7 @@ def explore_free_rigid_body(I1: float = 1.0, I2: float = 2.0, I3: float = 3.0, o
         "omega2": slider(omega2, -3.0, 3.0, 0.01, "ω2 (rad/s)"),
         "omega3": slider(omega3, -3.0, 3.0, 0.01, "ω3 (rad/s)"),
     }
-    return Explorer(fig, controls, update)
+    return Explorer(fig, controls, update, blit=True)
 
 
 def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: float = 0.5,
@@ -278,14 +394,17 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
             return 0.5 * v**2 - 0.5 * q**2
     fig = Figure(figsize=(9.0, 3.6), layout="constrained")
     ax_path, ax_S = fig.subplots(1, 2)
-    true_line = ax_path.plot([], [], "k-", lw=2, label=r"stationary path $q^*(t)$")[0]
-    pert_line = ax_path.plot([], [], "C1--", lw=1.5, label=r"$q^* + \varepsilon\,\eta$")[0]
+    true_line = ax_path.plot([], [], "k-", lw=2, label=r"stationary path $q^*(t)$", animated=True)[0]
+    pert_line = ax_path.plot([], [], "C1--", lw=1.5, label=r"$q^* + \varepsilon\,\eta$", animated=True)[0]
     ax_path.set_xlabel("t (s)")
     ax_path.set_ylabel("q")
-    ax_path.legend(loc="best", fontsize=8)
+    ax_path.legend(loc="upper left", **_LEGEND)
     eps = np.linspace(-0.5, 0.5, 41)
-    S_line = ax_S.plot(eps, 0 * eps, "C0-")[0]
-    S_mark = ax_S.plot([], [], "C1o", ms=7)[0]
+    S_line = ax_S.plot(eps, 0 * eps, "C0-", animated=True)[0]
+    S_mark = ax_S.plot([], [], "C1o", ms=7, animated=True)[0]
+    ax_S.set_xlim(eps[0] - 0.03, eps[-1] + 0.03)
+    ax_path.title.set_animated(True)
+    ax_S.title.set_animated(True)
     ax_S.axhline(0.0, color="0.6", lw=0.8)
     ax_S.axvline(0.0, color="0.6", lw=0.8)
     ax_S.set_xlabel(r"perturbation amplitude $\varepsilon$")
@@ -309,12 +428,13 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         dS = np.array([action(lagrangian, t, q + e * eta) for e in eps]) - S0
         true_line.set_data(t, q)
         pert_line.set_data(t, q + amplitude * eta)
-        ax_path.relim()
-        ax_path.autoscale_view()
+        ax_path.set_xlim(0.0, duration)
+        qs = np.concatenate([q, q + amplitude * eta])
+        fit_limits(ax_path, qs.min(), qs.max())
         S_line.set_ydata(dS)
-        S_mark.set_data([amplitude], [action(lagrangian, t, q + amplitude * eta) - S0])
-        ax_S.relim()
-        ax_S.autoscale_view()
+        S_amp = action(lagrangian, t, q + amplitude * eta) - S0
+        S_mark.set_data([amplitude], [S_amp])
+        fit_limits(ax_S, min(dS.min(), S_amp, 0.0), max(dS.max(), S_amp, 0.0))
         kind = "minimum" if lam > 0 else "saddle"
         ax_path.set_title(f"duration T = {duration:.2f} s", fontsize=10)
         ax_S.set_title(f"mode {mode}; lowest eigenvalue of $\\delta^2 S$: {lam:.3f} ({kind})", fontsize=10)
@@ -327,7 +447,7 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         "duration": widgets.FloatSlider(value=duration, min=0.5, max=10.0, step=0.1,
                                         description="T (s)", continuous_update=False),
     }
-    return Explorer(fig, controls, update)
+    return Explorer(fig, controls, update, blit=True)
 
 
 def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0, psi_dot0: float = 314.159,
@@ -348,6 +468,7 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
 
     fig = Figure(figsize=(11.0, 3.8), layout="constrained")
     ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    ax3.computed_zorder = False      # drawing order = creation order, as in a blitted move
     axf = fig.add_subplot(1, 3, 2)
     axt = fig.add_subplot(1, 3, 3)
     t = np.linspace(0.0, t_max, 1501)
@@ -356,25 +477,27 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
         ax3.plot(np.cos(lat) * np.cos(s), np.cos(lat) * np.sin(s), np.sin(lat) + 0 * s, color="0.85", lw=0.5)
     for lon in np.linspace(0, np.pi, 6, endpoint=False):
         ax3.plot(np.cos(s) * np.cos(lon), np.cos(s) * np.sin(lon), np.sin(s), color="0.85", lw=0.5)
-    locus = ax3.plot([], [], [], color="C3", lw=1.0)[0]
-    start = ax3.plot([], [], [], "ko", ms=3)[0]
+    locus = ax3.plot([], [], [], color="C3", lw=1.0, animated=True)[0]
+    start = ax3.plot([], [], [], "ko", ms=3, animated=True)[0]
     for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
         setter(-1, 1)
     ax3.set_box_aspect((1, 1, 1))
     ax3.set_title("locus of the figure axis", fontsize=10)
     u = np.linspace(-1.0, 1.0, 400)
-    fline = axf.plot(u, 0 * u, color="C0")[0]
+    fline = axf.plot(u, 0 * u, color="C0", animated=True)[0]
     axf.axhline(0.0, color="k", lw=0.6)
-    roots = axf.plot([], [], "o", color="C3", ms=5, label="turning points")[0]
+    roots = axf.plot([], [], "o", color="C3", ms=5, label="turning points", animated=True)[0]
     axf.set_xlabel(r"$u = \cos\theta$")
     axf.set_ylabel(r"$f(u) = \dot u^2$ (1/s$^2$)")
-    axf.legend(loc="lower left", fontsize=8)
-    theta_line = axt.plot(t, 0 * t, color="C0", label=r"simulated $\theta(t)$")[0]
-    lo_line = axt.axhline(0.0, color="C3", ls="--", lw=0.8, label="roots of f(u)")
-    hi_line = axt.axhline(0.0, color="C3", ls="--", lw=0.8)
+    axf.legend(loc="lower left", **_LEGEND)
+    theta_line = axt.plot(t, 0 * t, color="C0", label=r"simulated $\theta(t)$", animated=True)[0]
+    lo_line = axt.axhline(0.0, color="C3", ls="--", lw=0.8, label="roots of f(u)", animated=True)
+    hi_line = axt.axhline(0.0, color="C3", ls="--", lw=0.8, animated=True)
+    axf.title.set_animated(True)
+    axt.title.set_animated(True)
     axt.set_xlabel("t (s)")
     axt.set_ylabel(r"$\theta$ (rad)")
-    axt.legend(loc="upper right", fontsize=8)
+    axt.legend(loc="upper right", **_LEGEND)
 
     def update(theta0, phi_dot0, psi_dot0, I1, I3, M, l):
         top = HeavySymmetricTop(I1, I3, M, l)
@@ -387,14 +510,12 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
         f = top.cubic(theta0, phi_dot0, psi_dot0)(u)
         fline.set_ydata(f)
         roots.set_data([np.cos(lo), np.cos(hi)], [0.0, 0.0])
-        span = max(np.max(f) - min(np.min(f), 0.0), 1e-12)
-        axf.set_ylim(min(np.min(f), 0.0) - 0.05 * span, max(np.max(f), 0.0) + 0.05 * span)
+        fit_limits(axf, min(np.min(f), 0.0), max(np.max(f), 0.0), pad=0.05)
         axf.set_title(f"roots u = {np.cos(hi):.4f}, {np.cos(lo):.4f}", fontsize=10)
         theta_line.set_ydata(tr.y[0])
         lo_line.set_ydata([lo, lo])
         hi_line.set_ydata([hi, hi])
-        pad = 0.1 * max(hi - lo, 1e-3)
-        axt.set_ylim(lo - pad, hi + pad)
+        fit_limits(axt, min(lo, tr.y[0].min()), max(hi, tr.y[0].max()), pad=0.1)
         axt.set_title(rf"$\theta$ in [{lo:.4f}, {hi:.4f}] rad", fontsize=10)
 
     slider = _float_slider
@@ -407,7 +528,34 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
         "M": slider(M, 0.01, 1.0, 0.01, "M (kg)", ".2f"),
         "l": slider(l, 0.01, 0.5, 0.005, "l (m)", ".3f"),
     }
-    return Explorer(fig, controls, update)
+    return Explorer(fig, controls, update, blit=True)
+
+
+def _state_functions(system, expressions):
+    """Numeric ``f(t, y, parameter_values)`` of symbolic state functions, compiled once.
+
+    Like :func:`mechanics.simple_systems.energy_function` and ``generalised_momentum`` (which
+    substitute the parameter values and compile again for every parameter set), but with the
+    parameters as arguments, so that a slider move of a parameter compiles nothing.
+    """
+    import numpy as np
+    import sympy as sp
+
+    n = len(system.coordinates)
+    q, u = sp.symbols(f"q0:{n}"), sp.symbols(f"u0:{n}")
+    params = list(system.parameters)
+    out = []
+    for expr in expressions:
+        plain = sp.sympify(expr).subs(dict(zip(system.velocities, u))).subs(dict(zip(system.coordinates, q)))
+        f = sp.lambdify((system.t, q, u, params), plain, modules="numpy", cse=True)
+
+        def evaluate(t, y, values, f=f):
+            y = np.asarray(y, dtype=float)
+            res = f(np.asarray(t, dtype=float), y[:n], y[n:], [float(values[str(p)]) for p in params])
+            return np.broadcast_to(np.asarray(res, dtype=float), np.shape(t)).copy()
+
+        out.append(evaluate)
+    return out
 
 
 def _float_slider(value, lo, hi, step, desc, fmt=".2f"):
@@ -434,58 +582,59 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     fig = Figure(figsize=(11.0, 3.7))          # fixed margins: a layout engine would cost most of each redraw
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.14, top=0.9, wspace=0.32)
     ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    ax3.computed_zorder = False      # drawing order = creation order, as in a blitted move
     axa = fig.add_subplot(1, 3, 2)
     axe = fig.add_subplot(1, 3, 3)
     t = np.linspace(0.0, t_max, 1500)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
     sphere = [ax3.plot([], [], [], color="0.85", lw=0.5)[0] for _ in range(u.shape[0])]
-    path = ax3.plot([], [], [], color="C0", lw=1.0)[0]
-    start = ax3.plot([], [], [], "ko", ms=4)[0]
+    path = ax3.plot([], [], [], color="C0", lw=1.0, animated=True)[0]
+    start = ax3.plot([], [], [], "ko", ms=4, animated=True)[0]
     pivot = ax3.plot([0], [0], [0], "k+", ms=6)[0]
     ax3.set_xlabel("x (m)")
     ax3.set_ylabel("y (m)")
     ax3.set_zlabel("z (m)")
     ax3.set_title("path of the bob", fontsize=10)
-    th_line = axa.plot(t, 0 * t, color="C0", label=r"$\theta$")[0]
-    ph_line = axa.plot(t, 0 * t, color="C3", label=r"$\varphi$")[0]
+    th_line = axa.plot(t, 0 * t, color="C0", label=r"$\theta$", animated=True)[0]
+    ph_line = axa.plot(t, 0 * t, color="C3", label=r"$\varphi$", animated=True)[0]
     axa.set_xlabel("t (s)")
     axa.set_ylabel("angle (rad)")
-    axa.legend(loc="upper left", fontsize=8)
+    axa.legend(loc="upper left", **_LEGEND)
     axa.set_title(r"$\theta(t)$ and $\varphi(t)$ ($\varphi$ unwrapped)", fontsize=10)
-    e_line = axe.plot(t, 0 * t, color="C2", label="energy")[0]
-    lz_line = axe.plot(t, 0 * t, color="C4", label=r"$L_z$")[0]
+    e_line = axe.plot(t, 0 * t, color="C2", label="energy", animated=True)[0]
+    lz_line = axe.plot(t, 0 * t, color="C4", label=r"$L_z$", animated=True)[0]
+    axe.title.set_animated(True)
+    _no_offset_text(axe)
     axe.set_xlabel("t (s)")
     axe.set_ylabel("relative drift")
-    axe.legend(loc="upper left", fontsize=8)
+    axe.legend(loc="upper left", **_LEGEND)
     axe.set_title("conservation check", fontsize=10)
     del pivot
 
     def update(theta0, phi0, theta_dot0, phi_dot0, l, g, m):
         pend = SphericalPendulum(l=l, g=g, m=m)
         y0 = np.array([theta0, phi0, theta_dot0, phi_dot0])
-        tr = pend.simulate(y0, (0.0, t_max), t_eval=t, rtol=1e-10, atol=1e-12)
+        tr = pend.simulate(y0, (0.0, t_max), t_eval=t, rtol=1e-9, atol=1e-11)
         r = pend.positions(tr.y)
-        X, Y, Z = l * np.sin(v) * np.cos(u), l * np.sin(v) * np.sin(u), -l * np.cos(v)
-        for k, line in enumerate(sphere):
-            line.set_data_3d(X[k], Y[k], Z[k])
+        if ax3.get_xlim() != (-l, l):      # the sphere is static: it changes only with l (and the limits)
+            X, Y, Z = l * np.sin(v) * np.cos(u), l * np.sin(v) * np.sin(u), -l * np.cos(v)
+            for k, line in enumerate(sphere):
+                line.set_data_3d(X[k], Y[k], Z[k])
+            for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
+                setter(-l, l)
+            ax3.set_box_aspect((1, 1, 1))
         path.set_data_3d(r[0], r[1], r[2])
         start.set_data_3d([r[0, 0]], [r[1, 0]], [r[2, 0]])
-        for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-            setter(-l, l)
-        ax3.set_box_aspect((1, 1, 1))
         th_line.set_ydata(tr.y[0])
         ph_line.set_ydata(tr.y[1])
-        lo, hi = min(tr.y[0].min(), tr.y[1].min()), max(tr.y[0].max(), tr.y[1].max())
-        pad = 0.05 * max(hi - lo, 1e-3)
-        axa.set_ylim(lo - pad, hi + pad)
+        fit_limits(axa, min(tr.y[0].min(), tr.y[1].min()), max(tr.y[0].max(), tr.y[1].max()), pad=0.05)
         E, Lz = pend.energy(tr.y), pend.angular_momentum_z(tr.y)
         E_scale = max(np.max(np.abs(E)), 1e-300)
         L_scale = max(pend.m * l * np.linalg.norm(pend.to_cartesian(y0)[3:]), 1e-300)
         dE, dL = (E - E[0]) / E_scale, (Lz - Lz[0]) / L_scale
         e_line.set_ydata(dE)
         lz_line.set_ydata(dL)
-        m = max(np.max(np.abs(dE)), np.max(np.abs(dL)), 1e-16)
-        axe.set_ylim(-1.2 * m, 1.2 * m)
+        fit_limits(axe, 0.0, max(np.max(np.abs(dE)), np.max(np.abs(dL)), 1e-16), symmetric=True, pad=0.2)
         axe.set_title(f"conservation check: E = {E[0]:.3f} J, L_z = {Lz[0]:.3f} kg m²/s", fontsize=9)
 
     controls = {
@@ -497,7 +646,7 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
         "g": _float_slider(g, 0.0, 20.0, 0.01, "g (m/s²)"),
         "m": _float_slider(m, 0.0, 5.0, 0.05, "m (kg)"),
     }
-    return Explorer(fig, controls, update)
+    return Explorer(fig, controls, update, blit=True)
 
 
 def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1.5707963267948966,
@@ -530,7 +679,7 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
     axp.set_aspect("equal")
     axp.set_xlabel("x (m)")
     axp.set_ylabel("y (m)")
-    axp.legend(loc="upper right", fontsize=8)
+    axp.legend(loc="upper right", **_LEGEND)
     axp.set_title("paths (arms at t = 0)", fontsize=10)
     a1 = axa.plot(t, 0 * t, color="C0", label=r"$\theta_1$", animated=True)[0]
     a2 = axa.plot(t, 0 * t, color="C3", label=r"$\theta_2$", animated=True)[0]
@@ -538,7 +687,7 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
     axa.set_ylabel("angle (rad)")
     axa.set_ylim(-1.08 * np.pi, 1.08 * np.pi)
     axa.set_yticks([-np.pi, -np.pi / 2, 0, np.pi / 2, np.pi], ["−π", "−π/2", "0", "π/2", "π"])
-    axa.legend(loc="upper left", fontsize=8)
+    axa.legend(loc="upper left", **_LEGEND)
     axa.set_title("angles, wrapped to (−π, π]", fontsize=10)
     e_line = axe.semilogy(t, 1e-16 + 0 * t, color="C2", animated=True)[0]
     axe.set_ylim(1e-15, 1e-3)
@@ -600,15 +749,18 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
 
     fig = Figure(figsize=(9.0, 3.8), layout="constrained")
     axo, axd = fig.subplots(1, 2)
-    cart_line = axo.plot([], [], color="C0", lw=2.5, alpha=0.5, label="Cartesian (x, y)")[0]
-    polar_line = axo.plot([], [], color="C3", lw=1.0, ls="--", label=r"polar (r, $\varphi$), converted")[0]
+    cart_line = axo.plot([], [], color="C0", lw=2.5, alpha=0.5, label="Cartesian (x, y)", animated=True)[0]
+    polar_line = axo.plot([], [], color="C3", lw=1.0, ls="--", label=r"polar (r, $\varphi$), converted",
+                          animated=True)[0]
     axo.plot([0], [0], "k*", ms=8)
-    start = axo.plot([], [], "ko", ms=4)[0]
+    start = axo.plot([], [], "ko", ms=4, animated=True)[0]
     axo.set_aspect("equal")
     axo.set_xlabel("x (m)")
     axo.set_ylabel("y (m)")
-    axo.legend(loc="upper right", fontsize=8)
-    diff_line = axd.semilogy([1e-3], [1e-16], color="C2")[0]
+    axo.legend(loc="upper right", **_LEGEND)
+    diff_line = axd.semilogy([1e-3], [1e-16], color="C2", animated=True)[0]
+    axo.title.set_animated(True)
+    axd.title.set_animated(True)
     axd.set_xlabel("t (s)")
     axd.set_ylabel("distance between the two solutions (m)")
 
@@ -617,15 +769,15 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
         cart_line.set_data(comp.cartesian[0], comp.cartesian[1])
         polar_line.set_data(comp.from_polar[0], comp.from_polar[1])
         start.set_data([comp.cartesian[0, 0]], [comp.cartesian[1, 0]])
-        R = 1.1 * max(np.max(np.abs(comp.cartesian[:2])), 1e-3)
-        axo.set_xlim(-R, R)
-        axo.set_ylim(-R, R)
+        R = max(np.max(np.abs(comp.cartesian[:2])), 1e-3)
+        fit_limits(axo, -R, R, symmetric=True, pad=0.05, min_fill=0.5)
+        axo.set_xlim(*axo.get_ylim())
         energy = (r_dot0 ** 2 + (r0 * phi_dot0) ** 2) / 2 - k / r0
         axo.set_title(f"orbit, energy {energy:.3f} J" + (" (unbound)" if energy >= 0 else ""), fontsize=10)
         d = np.hypot(*(comp.from_polar[:2] - comp.cartesian[:2]))
         diff_line.set_data(comp.t, np.maximum(d, 1e-17))
         axd.set_xlim(0.0, t_max)
-        axd.set_ylim(1e-17, max(10 * d.max(), 1e-12))
+        fit_limits(axd, 1e-17, max(10 * d.max(), 1e-12), log=True, pad=0.0, min_fill=0.7)
         axd.set_title(f"max distance {comp.max_difference:.1e} m", fontsize=10)
 
     controls = {
@@ -635,7 +787,7 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
         "k": _float_slider(k, 0.2, 3.0, 0.05, "k (J m)"),
         "t_max": _float_slider(t_max, 2.0, 40.0, 1.0, "t_max (s)", fmt=".0f"),
     }
-    return Explorer(fig, controls, update)
+    return Explorer(fig, controls, update, blit=True)
 
 
 def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: float = 2.0, a: float = 0.0,
@@ -652,23 +804,26 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
     import numpy as np
     from matplotlib.figure import Figure
 
-    from .simple_systems import driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum
+    from .simple_systems import driven_spherical_pendulum_lagrangian
 
     system = driven_spherical_pendulum_lagrangian()
     phi = system.coordinates[1]
+    h_of, p_of = _state_functions(system, (system.energy_function, system.momenta[phi]))
     fig = Figure(figsize=(10.0, 3.8), layout="constrained")
     axp, axc = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
     t = np.linspace(0.0, t_max, 1200)
-    path = axp.plot([], [], color="C0", lw=0.8)[0]
+    path = axp.plot([], [], color="C0", lw=0.8, animated=True)[0]
     axp.set_aspect("equal")
     axp.set_xlabel("x (m)")
     axp.set_ylabel("y (m)")
     axp.set_title("path seen from above", fontsize=10)
-    p_line = axc.plot(t, 0 * t, color="C4", label=r"$p_\varphi$ (cyclic $\varphi$)")[0]
-    h_line = axc.plot(t, 0 * t, color="C2", label="energy function h")[0]
+    p_line = axc.plot(t, 0 * t, color="C4", label=r"$p_\varphi$ (cyclic $\varphi$)", animated=True)[0]
+    h_line = axc.plot(t, 0 * t, color="C2", label="energy function h", animated=True)[0]
+    axc.title.set_animated(True)
+    _no_offset_text(axc)
     axc.set_xlabel("t (s)")
     axc.set_ylabel("relative change from t = 0")
-    axc.legend(loc="upper left", fontsize=8)
+    axc.legend(loc="upper left", **_LEGEND)
 
     def update(theta0, theta_dot0, phi_dot0, a, omega):
         if abs(a) >= 1:
@@ -676,8 +831,7 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         values = {"m": 1.0, "l0": 1.0, "a": a, "omega": omega, "g": 9.81}
         numeric = system.to_numeric(values)
         tr = numeric.simulate([theta0, 0.0, theta_dot0, phi_dot0], (0.0, t_max), t_eval=t)
-        h = energy_function(system, values)(tr.t, tr.y)
-        p = generalised_momentum(system, phi, values)(tr.t, tr.y)
+        h, p = h_of(tr.t, tr.y, values), p_of(tr.t, tr.y, values)
         length = 1.0 + a * np.sin(omega * tr.t)
         x, y = length * np.sin(tr.y[0]) * np.cos(tr.y[1]), length * np.sin(tr.y[0]) * np.sin(tr.y[1])
         path.set_data(x, y)
@@ -688,8 +842,7 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         dh = (h - h[0]) / max(abs(h[0]), 1e-12)
         p_line.set_ydata(dp)
         h_line.set_ydata(dh)
-        top = max(np.max(np.abs(dp)), np.max(np.abs(dh)), 1e-12)
-        axc.set_ylim(-1.2 * top, 1.2 * top)
+        fit_limits(axc, 0.0, max(np.max(np.abs(dp)), np.max(np.abs(dh)), 1e-12), symmetric=True, pad=0.2)
         axc.set_title(f"max relative change: p_phi {np.max(np.abs(dp)):.1e}, h {np.max(np.abs(dh)):.1e}",
                       fontsize=10)
 
@@ -700,4 +853,4 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         "a": _float_slider(a, 0.0, 0.5, 0.01, "drive a"),
         "omega": _float_slider(omega, 0.5, 10.0, 0.1, "drive ω (rad/s)"),
     }
-    return Explorer(fig, controls, update)
+    return Explorer(fig, controls, update, blit=True)

@@ -44,3 +44,104 @@ def test_invalid_move_keeps_the_last_picture():
     explorer.controls["m1"].value = 0.0
     assert "m1" in explorer.message.value
     assert explorer.image.value == before and explorer.n_updates == n
+
+
+# -- every explorer ------------------------------------------------------------------------------
+import pytest  # noqa: E402
+
+from mechanics import widgets  # noqa: E402
+
+ALL_EXPLORERS = {
+    "explore_free_rigid_body": dict(t_max=10.0),
+    "explore_action": {},
+    "explore_heavy_top": dict(t_max=1.0),
+    "explore_spherical_pendulum": dict(t_max=4.0),
+    "explore_double_pendulum": dict(t_max=5.0),
+    "explore_coordinates": dict(t_max=10.0),
+    "explore_noether": dict(t_max=5.0),
+}
+
+#: a slider position that the physics rejects, the word the message must contain
+INVALID = {
+    "explore_free_rigid_body": ("I3", 4.0, "triangle"),
+    "explore_spherical_pendulum": ("l", 0.0, "l"),
+    "explore_double_pendulum": ("m1", 0.0, "m1"),
+}
+
+
+def test_every_explorer_is_covered():
+    names = {n for n in widgets.__all__ if n.startswith("explore_")}
+    assert names == set(ALL_EXPLORERS)
+
+
+def _nudge(w, k=3):
+    step = 1 if isinstance(w.value, int) else (w.step or 0.01)
+    up = w.value + k * step
+    return up if up <= w.max else w.value - k * step
+
+
+@pytest.mark.parametrize("name", sorted(ALL_EXPLORERS))
+def test_every_explorer_blits_the_same_picture_as_a_full_redraw(name):
+    ex = getattr(widgets, name)(**ALL_EXPLORERS[name])
+    assert ex.blit, f"{name} redraws the whole figure on every move"
+    fig = ex.figure
+    artists = [id(a) for ax in fig.axes for a in ax.get_children()]
+    for key, w in ex.controls.items():           # one move of every slider
+        n = ex.n_updates
+        w.value = _nudge(w)
+        assert ex.message.value == "" and ex.n_updates == n + 1, (key, ex.message.value)
+        live = _pixels(ex.image.value)
+        full = _pixels(render_png(fig, ex.dpi))
+        assert live.shape == full.shape
+        assert np.mean(np.abs(live - full)) < 0.5, key
+        assert np.mean(np.any(np.abs(live - full) > 40, axis=-1)) < 0.002, key
+    assert ex.figure is fig and [id(a) for ax in fig.axes for a in ax.get_children()] == artists   # in place
+    animated = [a for ax in fig.axes for a in ax.get_children() if a.get_animated()]
+    assert animated, "nothing is redrawn on a move"
+
+
+@pytest.mark.parametrize("name", sorted(ALL_EXPLORERS))
+def test_no_slider_position_gives_a_traceback(name):
+    ex = getattr(widgets, name)(**ALL_EXPLORERS[name])
+    for key, w in ex.controls.items():
+        start = w.value
+        for value in (w.min, w.max):
+            w.value = value                          # refresh catches ValueError; anything else fails here
+        w.value = start
+        assert ex.message.value == "", (key, ex.message.value)
+    if name in INVALID:
+        key, value, word = INVALID[name]
+        before, n = ex.image.value, ex.n_updates
+        ex.controls[key].value = value
+        assert word in ex.message.value and "Not possible" in ex.message.value
+        assert ex.image.value == before and ex.n_updates == n      # the last valid picture stays
+
+
+def test_static_png_has_twice_the_pixels_of_its_displayed_size():
+    ex = widgets.explore_coordinates(t_max=5.0)
+    bundle, meta = ex._repr_mimebundle_()
+    import base64
+    png = Image.open(io.BytesIO(base64.b64decode(bundle["image/png"])))
+    w_in, h_in = ex.figure.get_size_inches()
+    assert meta["image/png"]["width"] == round(w_in * ex.STATIC_DPI)
+    assert png.size[0] == pytest.approx(2 * meta["image/png"]["width"], abs=2)
+    assert png.size[1] == pytest.approx(2 * meta["image/png"]["height"], abs=2)
+
+
+def test_fit_limits_keeps_limits_until_the_data_leave_or_shrink():
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    assert widgets.fit_limits(ax, -0.9, 1.3)
+    lo, hi = ax.get_ylim()
+    assert lo <= -0.9 and hi >= 1.3
+    assert not widgets.fit_limits(ax, -0.8, 1.2)             # still inside and filling: unchanged
+    assert ax.get_ylim() == (lo, hi)
+    assert widgets.fit_limits(ax, -0.01, 0.02)               # much smaller data: refit
+    assert ax.get_ylim()[1] - ax.get_ylim()[0] < 0.1
+    assert widgets.fit_limits(ax, 0.0, 3e-10, symmetric=True)
+    assert ax.get_ylim()[0] == -ax.get_ylim()[1]
+    ax.set_yscale("log")
+    widgets.fit_limits(ax, 1e-17, 3e-9, log=True, pad=0.0)
+    assert ax.get_ylim() == pytest.approx((1e-17, 1e-8))
+    assert widgets.fit_scale(0.0, 2.0) == 2.5 and widgets.fit_scale(2.5, 1.8) == 2.5
