@@ -236,13 +236,15 @@ def _slider_moves(explorer, per_slider):
     """``per_slider`` new values for every control, a few steps apart and inside its range."""
     moves = []
     for key, w in explorer.controls.items():
-        step = float(getattr(w, "step", 1) or 1)
-        if isinstance(w.value, int):
-            step = 1.0
-        v = float(w.value)
-        sign = 1.0 if v + 3 * per_slider * step <= w.max else -1.0
+        integer = isinstance(w.value, int)
+        step = 1.0 if integer else float(w.step or 0.01)
+        v, lo, hi = float(w.value), float(w.min), float(w.max)
+        d = min(3 * step, max(hi - v, v - lo) / per_slider)
+        if integer:
+            d = max(1.0, float(int(d)))
+        sign = 1.0 if v + per_slider * d <= hi else -1.0
         for k in range(1, per_slider + 1):
-            moves.append((key, v + sign * 3 * k * step))
+            moves.append((key, v + sign * k * d))
     return moves
 
 

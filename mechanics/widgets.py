@@ -428,7 +428,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         dS = np.array([action(lagrangian, t, q + e * eta) for e in eps]) - S0
         true_line.set_data(t, q)
         pert_line.set_data(t, q + amplitude * eta)
-        ax_path.set_xlim(0.0, duration)
+        fit_limits(ax_path, 0.0, duration, axis="x", pad=0.0, min_fill=0.6)
+        ax_path.set_xlim(0.0, ax_path.get_xlim()[1])
         qs = np.concatenate([q, q + amplitude * eta])
         fit_limits(ax_path, qs.min(), qs.max())
         S_line.set_ydata(dS)
@@ -587,7 +588,7 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     axe = fig.add_subplot(1, 3, 3)
     t = np.linspace(0.0, t_max, 1500)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    sphere = [ax3.plot([], [], [], color="0.85", lw=0.5)[0] for _ in range(u.shape[0])]
+    sphere = ax3.plot([], [], [], color="0.85", lw=0.5, animated=True)[0]      # NaN-separated circles
     path = ax3.plot([], [], [], color="C0", lw=1.0, animated=True)[0]
     start = ax3.plot([], [], [], "ko", ms=4, animated=True)[0]
     pivot = ax3.plot([0], [0], [0], "k+", ms=6)[0]
@@ -611,17 +612,21 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     axe.set_title("conservation check", fontsize=10)
     del pivot
 
+    l_box = {"set": False}
+
     def update(theta0, phi0, theta_dot0, phi_dot0, l, g, m):
         pend = SphericalPendulum(l=l, g=g, m=m)
         y0 = np.array([theta0, phi0, theta_dot0, phi_dot0])
         tr = pend.simulate(y0, (0.0, t_max), t_eval=t, rtol=1e-9, atol=1e-11)
         r = pend.positions(tr.y)
-        if ax3.get_xlim() != (-l, l):      # the sphere is static: it changes only with l (and the limits)
-            X, Y, Z = l * np.sin(v) * np.cos(u), l * np.sin(v) * np.sin(u), -l * np.cos(v)
-            for k, line in enumerate(sphere):
-                line.set_data_3d(X[k], Y[k], Z[k])
+        X, Y, Z = l * np.sin(v) * np.cos(u), l * np.sin(v) * np.sin(u), -l * np.cos(v)
+        gaps = np.full((u.shape[0], 1), np.nan)
+        sphere.set_data_3d(*(np.hstack([A, gaps]).ravel() for A in (X, Y, Z)))
+        box = fit_scale(ax3.get_xlim()[1] if l_box["set"] else 0.0, l)
+        l_box["set"] = True
+        if ax3.get_xlim() != (-box, box):
             for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-                setter(-l, l)
+                setter(-box, box)
             ax3.set_box_aspect((1, 1, 1))
         path.set_data_3d(r[0], r[1], r[2])
         start.set_data_3d([r[0, 0]], [r[1, 0]], [r[2, 0]])
@@ -696,6 +701,8 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
     axe.title.set_animated(True)
     axe.set_title(" ", fontsize=10)
 
+    box = {"set": False}
+
     def wrapped(angle):
         w = np.angle(np.exp(1j * angle))
         w[1:][np.abs(np.diff(w)) > np.pi] = np.nan     # no vertical line where the angle wraps
@@ -709,9 +716,11 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
         p1.set_data(r1[0], r1[1])
         p2.set_data(r2[0], r2[1])
         arms.set_data([0.0, r1[0, 0], r2[0, 0]], [0.0, r1[1, 0], r2[1, 0]])
-        R = 1.05 * (l1 + l2)
-        axp.set_xlim(-R, R)
-        axp.set_ylim(-R, R)
+        R = fit_scale(axp.get_xlim()[1] if box["set"] else 0.0, l1 + l2)
+        if (-R, R) != axp.get_xlim():
+            axp.set_xlim(-R, R)
+            axp.set_ylim(-R, R)
+        box["set"] = True
         a1.set_ydata(wrapped(tr.y[0]))
         a2.set_ydata(wrapped(tr.y[1]))
         E = pend.energy(tr.y)
@@ -776,7 +785,8 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
         axo.set_title(f"orbit, energy {energy:.3f} J" + (" (unbound)" if energy >= 0 else ""), fontsize=10)
         d = np.hypot(*(comp.from_polar[:2] - comp.cartesian[:2]))
         diff_line.set_data(comp.t, np.maximum(d, 1e-17))
-        axd.set_xlim(0.0, t_max)
+        fit_limits(axd, 0.0, t_max, axis="x", pad=0.0, min_fill=0.6)
+        axd.set_xlim(0.0, axd.get_xlim()[1])
         fit_limits(axd, 1e-17, max(10 * d.max(), 1e-12), log=True, pad=0.0, min_fill=0.7)
         axd.set_title(f"max distance {comp.max_difference:.1e} m", fontsize=10)
 
@@ -825,6 +835,8 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
     axc.set_ylabel("relative change from t = 0")
     axc.legend(loc="upper left", **_LEGEND)
 
+    n_done = {"n": 0}
+
     def update(theta0, theta_dot0, phi_dot0, a, omega):
         if abs(a) >= 1:
             raise ValueError("the drive amplitude a must satisfy |a| < 1 (the length must stay positive)")
@@ -835,7 +847,8 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         length = 1.0 + a * np.sin(omega * tr.t)
         x, y = length * np.sin(tr.y[0]) * np.cos(tr.y[1]), length * np.sin(tr.y[0]) * np.sin(tr.y[1])
         path.set_data(x, y)
-        R = 1.05 * (1 + abs(a))
+        R = fit_scale(axp.get_xlim()[1] if n_done["n"] else 0.0, 1 + abs(a))
+        n_done["n"] += 1
         axp.set_xlim(-R, R)
         axp.set_ylim(-R, R)
         dp = (p - p[0]) / max(abs(p[0]), 1e-12)
