@@ -1355,22 +1355,48 @@ def chapter_map(chapters, edges, *, reduce=True, width=8.0, box_width=1.9, wrap=
     if reduce:
         for k in keys:
             drawn[k] = {b for b in needs[k] if not any(b in ancestors(c) for c in needs[k] if c != b)}
-    # order within layers: reading order, then two sweeps of the barycentre of the prerequisites
+    # long edges pass through one waypoint per layer they cross (Sugiyama's dummy nodes), so that
+    # they are routed between the boxes and take part in the ordering
     n_layers = max(layer.values()) + 1
     rows = [[k for k in keys if layer[k] == i] for i in range(n_layers)]
-    pos = {k: float(j) for row in rows for j, k in enumerate(row)}
-    for _ in range(2):
-        for row in rows[1:]:
-            row.sort(key=lambda k: (np.mean([pos[b] for b in drawn[k]]) if drawn[k] else pos[k], keys.index(k)))
-            for j, k in enumerate(row):
-                pos[k] = float(j)
-    widest = max(len(r) for r in rows)
-    gap_x = max(box_width * 1.12, width / max(widest, 1))
+    up: dict = {k: [] for k in keys}          # node -> nodes one layer up that it connects to
+    routes = []                               # (needed, key, [waypoints...])
+    for k in keys:
+        for b in sorted(drawn[k], key=keys.index):
+            chain = []
+            prev = b
+            for lay in range(layer[b] + 1, layer[k]):
+                d = ("via", b, k, lay)
+                rows[lay].append(d)
+                up[d] = [prev]
+                chain.append(d)
+                prev = d
+            up[k].append(prev)
+            routes.append((b, k, chain))
+    down: dict = {n: [] for row in rows for n in row}
+    for n, ups in up.items():
+        for m in ups:
+            down[m].append(n)
+    pos = {n: float(j) for row in rows for j, n in enumerate(row)}
+    order = {k: i for i, k in enumerate(keys)}
+
+    def tiebreak(n):
+        return order[n] if n in order else order[n[2]] + 0.5
+
+    for sweep in range(6):                    # barycentre sweeps, alternately downwards and upwards
+        seq = range(1, n_layers) if sweep % 2 == 0 else range(n_layers - 2, -1, -1)
+        for i in seq:
+            nbrs = up if sweep % 2 == 0 else down
+            rows[i].sort(key=lambda n: (np.mean([pos[m] for m in nbrs[n]]) if nbrs[n] else pos[n], tiebreak(n)))
+            for j, n in enumerate(rows[i]):
+                pos[n] = float(j)
     lines = {k: textwrap.fill(label[k], wrap) for k in keys}
     max_lines = max(v.count("\n") + 1 for v in lines.values())
     box_h = 0.2 + 0.19 * max_lines
-    gap_y = box_h + 0.45
-    fig_w = max(width, widest * gap_x)
+    gap_y = box_h + 0.5
+    slot = {True: box_width * 1.1, False: 0.3}           # width taken by a box / by a waypoint
+    row_w = [sum(slot[not isinstance(n, tuple)] for n in row) for row in rows]
+    fig_w = max(width, max(row_w) + 0.2)
     fig_h = n_layers * gap_y + 0.1
     fig = Figure(figsize=(fig_w, fig_h), layout="none")
     FigureCanvasAgg(fig)
@@ -1385,9 +1411,11 @@ def chapter_map(chapters, edges, *, reduce=True, width=8.0, box_width=1.9, wrap=
     centre = {}
     for i, row in enumerate(rows):
         y = fig_h - 0.05 - gap_y * (i + 0.5)
-        x0 = (fig_w - len(row) * gap_x) / 2 + gap_x / 2
-        for j, k in enumerate(row):
-            centre[k] = np.array([x0 + j * gap_x, y])
+        x = (fig_w - row_w[i]) / 2
+        for n in row:
+            w = slot[not isinstance(n, tuple)]
+            centre[n] = np.array([x + w / 2, y])
+            x += w
     for k in keys:
         x, y = centre[k]
         box = FancyBboxPatch((x - box_width / 2, y - box_h / 2), box_width, box_h,
@@ -1396,16 +1424,34 @@ def chapter_map(chapters, edges, *, reduce=True, width=8.0, box_width=1.9, wrap=
         ax.add_patch(box)
         t = ax.text(x, y, lines[k], ha="center", va="center", fontsize=9, zorder=3, linespacing=1.15)
         t.set_gid(f"chapter-{k}")
-    for k in keys:
-        for b in sorted(drawn[k], key=keys.index):
-            a_xy = centre[b] - np.array([0, box_h / 2 + 0.02])
-            b_xy = centre[k] + np.array([0, box_h / 2 + 0.02])
-            skip = layer[k] - layer[b] > 1
-            arr = FancyArrowPatch(tuple(a_xy), tuple(b_xy), arrowstyle="-|>", mutation_scale=10, color="#555555",
-                                  lw=0.9, shrinkA=0, shrinkB=0, zorder=1,
-                                  connectionstyle="arc3,rad=0.25" if skip else "arc3,rad=0.0")
-            arr.set_gid(f"needs-{k}-{b}")
-            ax.add_patch(arr)
+    # ports: the arrows leaving a box (entering a box) are spread along its lower (upper) edge
+    out_ports: dict = {k: [] for k in keys}
+    in_ports: dict = {k: [] for k in keys}
+    for b, k, chain in routes:
+        first = chain[0] if chain else k
+        last = chain[-1] if chain else b
+        out_ports[b].append((centre[first][0], (b, k)))
+        in_ports[k].append((centre[last][0], (b, k)))
+
+    def port(ports, edge, k, sign):
+        xs = sorted(ports[k])
+        j = [e for _, e in xs].index(edge)
+        spread = min(0.7 * box_width, 0.25 * (len(xs) - 1))
+        dx = 0.0 if len(xs) == 1 else -spread / 2 + spread * j / (len(xs) - 1)
+        return centre[k] + np.array([dx, sign * (box_h / 2 + 0.03)])
+
+    for b, k, chain in routes:
+        through = [centre[d] + np.array([0.0, dy]) for d in chain for dy in (box_h / 2, -box_h / 2)]
+        pts = [port(out_ports, (b, k), b, -1)] + through + [port(in_ports, (b, k), k, 1)]
+        pts = np.array(pts)
+        if len(pts) > 2:                      # through the waypoints, which sit in the gaps of their rows
+            arr = FancyArrowPatch(path=Path(pts), arrowstyle="-|>", mutation_scale=10, color="#555555", lw=0.9,
+                                  zorder=1, joinstyle="round")
+        else:
+            arr = FancyArrowPatch(tuple(pts[0]), tuple(pts[1]), arrowstyle="-|>", mutation_scale=10,
+                                  color="#555555", lw=0.9, shrinkA=0, shrinkB=0, zorder=1)
+        arr.set_gid(f"needs-{k}-{b}")
+        ax.add_patch(arr)
     fig.layers = dict(layer)
     return fig
 
