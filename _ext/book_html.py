@@ -15,8 +15,8 @@ drops sphinx-thebe's duplicated script (:func:`tidy_scripts`).
    of the explorer function the cell calls (``explore_xxx()``), and finally the
    section heading. Docutils would otherwise use the image's file name. Raw HTML
    images without an ``alt`` (the frame of a ``to_jshtml`` animation player) get
-   one too, and that player's Font Awesome link to a CDN is removed (the theme's own
-   Font Awesome draws its icons). Every image that relied on a fallback is listed in the build log
+   one too, and that player's Font Awesome link to a CDN is removed (the book's players,
+   ``mechanics.plotting.jshtml_animation``, draw their icons as inline SVG). Every image that relied on a fallback is listed in the build log
    (``book_html: alt text from code for ...``), so chapter authors can replace it
    with a real description.
 2. **Launch buttons without broken links.** Binder and Colab buttons need the URL of
@@ -385,8 +385,8 @@ def add_alt_text(app: Sphinx, doctree: nodes.document, docname: str) -> None:
         if "html" not in raw.get("format", "").split():
             continue
         text = new = raw.astext()
-        # matplotlib's to_jshtml player links Font Awesome 4 from a CDN for its button icons;
-        # the theme's bundled Font Awesome draws the same `fa fa-play` icons offline.
+        # matplotlib's to_jshtml player links Font Awesome 4 from a CDN for its button icons; the
+        # book's players (mechanics.plotting.offline_player) carry inline SVG icons instead.
         new = _JSHTML_FONT_AWESOME.sub("", new)
         if _IMG_NO_ALT.search(new):
             alt = _fallback_alt(app, raw, docname, "Animation")

@@ -580,7 +580,7 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
 
     from .pendulums import SphericalPendulum
 
-    fig = Figure(figsize=(11.0, 3.7))          # fixed margins: a layout engine would cost most of each redraw
+    fig = Figure(figsize=(11.0, 3.7), layout="none")   # fixed margins: a layout engine would cost most of each redraw
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.14, top=0.9, wspace=0.32)
     ax3 = fig.add_subplot(1, 3, 1, projection="3d")
     ax3.computed_zorder = False      # drawing order = creation order, as in a blitted move
@@ -672,7 +672,7 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
 
     from .pendulums import DoublePendulum
 
-    fig = Figure(figsize=(11.0, 3.7))          # fixed margins: a layout engine would cost most of each redraw
+    fig = Figure(figsize=(11.0, 3.7), layout="none")   # fixed margins: a layout engine would cost most of each redraw
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.14, top=0.9, wspace=0.3)
     axp = fig.add_subplot(1, 3, 1)
     axa = fig.add_subplot(1, 3, 2)

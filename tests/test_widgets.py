@@ -145,3 +145,17 @@ def test_fit_limits_keeps_limits_until_the_data_leave_or_shrink():
     widgets.fit_limits(ax, 1e-17, 3e-9, log=True, pad=0.0)
     assert ax.get_ylim() == pytest.approx((1e-17, 1e-8))
     assert widgets.fit_scale(0.0, 2.0) == 2.5 and widgets.fit_scale(2.5, 1.8) == 2.5
+
+
+def test_explorers_in_the_book_style_warn_about_nothing():
+    import warnings
+
+    import matplotlib
+
+    from mechanics.plotting import book_rc
+
+    with matplotlib.rc_context(book_rc()), warnings.catch_warnings():
+        warnings.simplefilter("error")                  # e.g. subplots_adjust under a layout engine
+        for name in ("explore_spherical_pendulum", "explore_double_pendulum"):
+            ex = getattr(widgets, name)(t_max=2.0)
+            assert ex.message.value == ""
