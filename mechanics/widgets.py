@@ -53,12 +53,14 @@ def _nice_step(x: float) -> float:
 
 
 def fit_limits(ax, lo, hi, *, axis: str = "y", log: bool = False, symmetric: bool = False, pad: float = 0.08,
-               min_fill: float = 0.35) -> bool:
+               min_fill: float = 0.35, decade: bool = False) -> bool:
     """Make the ``axis`` limits of ``ax`` contain ``[lo, hi]``, changing them only when needed.
 
     The limits are kept while the data lie inside them and span at least ``min_fill`` of them;
     otherwise they are set to the data padded by ``pad`` and rounded outwards to a round step
-    (whole decades on a log axis; symmetric about 0 with ``symmetric=True``). Fewer limit
+    (whole decades on a log axis; symmetric about 0 with ``symmetric=True``; ``decade=True`` with
+    ``symmetric``: limits ``+-10^k``, kept while the data fill a tenth of them, for quantities such
+    as round-off drifts that change by orders of magnitude from move to move). Fewer limit
     changes mean fewer full redraws of a blitted explorer, and a calmer picture for the reader.
     Returns whether the limits changed.
     """
@@ -77,6 +79,14 @@ def fit_limits(ax, lo, hi, *, axis: str = "y", log: bool = False, symmetric: boo
     if symmetric:
         m = max(abs(lo), abs(hi))
         lo, hi = -m, m
+        if decade and not log:
+            if m <= 0:
+                return False
+            if b > 0 and a == -b and 0.1 * b <= m <= b:
+                return False
+            top = 10.0 ** math.ceil(math.log10(m * (1 + pad)))
+            set_(-top, top)
+            return True
     span = hi - lo
     if a <= lo and hi <= b and span >= min_fill * (b - a) and b > a:
         return False
@@ -639,7 +649,7 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
         dE, dL = (E - E[0]) / E_scale, (Lz - Lz[0]) / L_scale
         e_line.set_ydata(dE)
         lz_line.set_ydata(dL)
-        fit_limits(axe, 0.0, max(np.max(np.abs(dE)), np.max(np.abs(dL)), 1e-16), symmetric=True, pad=0.2)
+        fit_limits(axe, 0.0, max(np.max(np.abs(dE)), np.max(np.abs(dL)), 1e-16), symmetric=True, decade=True)
         axe.set_title(f"conservation check: E = {E[0]:.3f} J, L_z = {Lz[0]:.3f} kg m²/s", fontsize=9)
 
     controls = {
@@ -855,7 +865,7 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         dh = (h - h[0]) / max(abs(h[0]), 1e-12)
         p_line.set_ydata(dp)
         h_line.set_ydata(dh)
-        fit_limits(axc, 0.0, max(np.max(np.abs(dp)), np.max(np.abs(dh)), 1e-12), symmetric=True, pad=0.2)
+        fit_limits(axc, 0.0, max(np.max(np.abs(dp)), np.max(np.abs(dh)), 1e-12), symmetric=True, decade=True)
         axc.set_title(f"max relative change: p_phi {np.max(np.abs(dp)):.1e}, h {np.max(np.abs(dh)):.1e}",
                       fontsize=10)
 

@@ -145,6 +145,11 @@ def test_fit_limits_keeps_limits_until_the_data_leave_or_shrink():
     widgets.fit_limits(ax, 1e-17, 3e-9, log=True, pad=0.0)
     assert ax.get_ylim() == pytest.approx((1e-17, 1e-8))
     assert widgets.fit_scale(0.0, 2.0) == 2.5 and widgets.fit_scale(2.5, 1.8) == 2.5
+    ax2 = Figure().add_subplot()
+    assert widgets.fit_limits(ax2, 0.0, 3e-10, symmetric=True, decade=True)
+    assert ax2.get_ylim() == pytest.approx((-1e-9, 1e-9))
+    assert not widgets.fit_limits(ax2, 0.0, 2e-10, symmetric=True, decade=True)     # same decade: kept
+    assert widgets.fit_limits(ax2, 0.0, 5e-12, symmetric=True, decade=True)
 
 
 def test_explorers_in_the_book_style_warn_about_nothing():
