@@ -33,8 +33,8 @@ from ._validation import finite, finite_array, in_range, positive
 from .integrate import Trajectory, simulate as _simulate
 from .lagrangian import LagrangianSystem
 
-__all__ = ["free_symmetric_top_rates", "free_top_initial_state", "measure_free_top_rates",
-           "HeavySymmetricTop", "heavy_top_lagrangian"]
+__all__ = ["free_symmetric_top_rates", "free_top_initial_state", "measure_free_top_rates", "toss",
+           "HeavySymmetricTop", "heavy_top_lagrangian", "simulated_period"]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -160,6 +160,79 @@ def measure_free_top_rates(rotations, t):
     psi_dot = np.polyfit(t, psi, 1)[0]
     return dict(phi_dot=float(phi_dot), psi_dot=float(psi_dot), theta_mean=float(np.mean(theta)),
                 theta_spread=float(np.ptp(theta)))
+
+
+def toss(body, omega0, t_end=4.0, n=4001, orientation0=None):
+    """Simulate a tossed free body and measure its wobble, spin and medallion rates.
+
+    The body (a :class:`mechanics.rigid_body.FreeRigidBody` with ``I1 = I2``) is integrated from
+    the body angular velocity ``omega0``. Its angular momentum ``L`` (constant in space) is taken
+    from the simulation, the orientation is re-expressed relative to a frame whose third axis is
+    ``L / |L|``, and the Euler angles of that relative orientation (ZXZ, ``R = R3(psi) R1(theta)
+    R3(phi)``) are measured: ``phi_dot`` is the wobble (the symmetry axis ``e3`` circling ``L``),
+    ``psi_dot`` the spin relative to the wobble, ``theta`` the tilt between ``e3`` and ``L``.
+    The *medallion* is the body point along ``e1`` (a mark on the rim of a plate); its azimuth about
+    ``L``, seen from the ground, turns at the mean rate ``medallion``, averaged over the longest
+    whole number of turns of ``psi`` in the run (within one turn the azimuth rate oscillates).
+
+    Parameters
+    ----------
+    body : FreeRigidBody
+        The free body; its moments are principal moments about the centre of mass (kg m^2).
+    omega0 : array_like, shape (3,)
+        Initial angular velocity in body components (rad/s).
+    t_end : float, optional
+        Length of the simulation (s), > 0. It must contain at least one full turn of ``psi``.
+    n : int, optional
+        Number of equally spaced samples (>= 10); dense enough that ``phi`` and ``psi`` change by
+        less than pi between samples.
+    orientation0 : array_like, shape (3, 3), optional
+        Initial rotation matrix (rows = body axes in space components); identity by default.
+
+    Returns
+    -------
+    dict
+        ``phi_dot``, ``psi_dot``, ``medallion`` (rad/s), ``theta_mean``, ``theta_spread`` (rad),
+        ``omega3`` (initial body component of omega along e3, rad/s), ``L`` (space components of
+        the angular momentum, kg m^2/s, shape (3,)), ``t`` (s, shape (n,)), and ``rotations``
+        (shape (n, 3, 3): rows are the body axes in components of the ``L`` frame).
+
+    Raises
+    ------
+    ValueError
+        If ``t_end`` is not positive, ``n < 10``, ``omega0`` is zero or not finite, or the run is
+        shorter than one turn of ``psi`` (no medallion rate can be measured).
+    """
+    from .rigid_body import euler_angles
+
+    t_end = positive("t_end", t_end)
+    if int(n) != n or n < 10:
+        raise ValueError(f"n must be an integer >= 10, got {n!r}")
+    n = int(n)
+    omega0 = finite_array("omega0", omega0, shape=(3,))
+    if not np.any(omega0):
+        raise ValueError("omega0 must not be zero")
+    tt = np.linspace(0.0, t_end, n)
+    tr = body.simulate(omega0, (0.0, t_end), t_eval=tt, orientation0=orientation0)
+    L = body.angular_momentum_space(tr)[:, 0]
+    z = L / np.linalg.norm(L)
+    helper = np.eye(3)[np.argmin(np.abs(z))]         # the space axis least aligned with L
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    Q = np.array([x, np.cross(z, x), z])             # rows: axes of the L frame in space components
+    R_L = body.rotation_matrices(tr) @ Q.T           # body axes in L-frame components
+    rates = measure_free_top_rates(R_L, tt)
+    medallion = R_L[:, 0, :]
+    azimuth = np.unwrap(np.arctan2(medallion[:, 1], medallion[:, 0]))
+    psi = np.unwrap(euler_angles(R_L)[2])
+    turns = np.floor(np.abs(psi - psi[0]) / (2 * np.pi))
+    if turns[-1] < 1:
+        raise ValueError("t_end is shorter than one turn of psi: the medallion rate needs a whole turn")
+    j = int(np.argmax(turns == turns[-1]))           # first sample after the last whole turn
+    rates["medallion"] = float((azimuth[j] - azimuth[0]) / (tt[j] - tt[0]))
+    rates["omega3"] = float(tr.y[2, 0])
+    rates.update(L=L, t=tt, rotations=R_L)
+    return rates
 
 
 # ------------------------------------------------------------------------------------------------
@@ -603,3 +676,50 @@ class HeavySymmetricTop:
         y = trajectory.y if isinstance(trajectory, Trajectory) else np.asarray(trajectory, dtype=float)
         R = euler_matrix(y[1], y[0], y[2])
         return np.moveaxis(R[..., 2, :], -1, 0)
+
+
+def simulated_period(top, y0, t_end, n=20001):
+    """Nutation period of a heavy top measured from a simulation: mean time between maxima of theta.
+
+    The top is integrated over ``[0, t_end]`` on ``n`` equally spaced samples; each interior local
+    maximum of ``theta(t)`` is refined by the vertex of the parabola through it and its two
+    neighbours (error of order ``dt^3``), and the mean spacing of the refined maxima is returned.
+    It measures what :meth:`HeavySymmetricTop.nutation_period` computes in closed form.
+
+    Parameters
+    ----------
+    top : HeavySymmetricTop
+        The top.
+    y0 : array_like, shape (6,)
+        Initial state ``(theta, phi, psi, theta_dot, phi_dot, psi_dot)`` (rad, rad/s); ``theta``
+        measured from the upward vertical.
+    t_end : float
+        Length of the run (s), > 0; it must contain at least two maxima of ``theta``.
+    n : int, optional
+        Number of samples (>= 10).
+
+    Returns
+    -------
+    float
+        Mean time between successive maxima of ``theta`` (s).
+
+    Raises
+    ------
+    ValueError
+        If ``t_end`` is not positive, ``n < 10``, or fewer than two maxima of ``theta`` occur (run too
+        short, or no nutation: steady precession or a sleeping top).
+    """
+    t_end = positive("t_end", t_end)
+    if int(n) != n or n < 10:
+        raise ValueError(f"n must be an integer >= 10, got {n!r}")
+    tr = top.simulate(y0, (0.0, t_end), t_eval=np.linspace(0.0, t_end, int(n)))
+    th, dt = tr.y[0], tr.t[1] - tr.t[0]
+    k = np.where((th[1:-1] > th[:-2]) & (th[1:-1] >= th[2:]))[0] + 1          # maxima of theta
+    if len(k) < 2:
+        raise ValueError("fewer than two maxima of theta in [0, t_end]: lengthen t_end (or the top "
+                         "does not nutate)")
+    y_a, y_b, y_c = th[k - 1], th[k], th[k + 1]
+    curvature = y_a - 2 * y_b + y_c
+    shift = np.where(curvature != 0, 0.5 * (y_a - y_c) / np.where(curvature != 0, curvature, 1.0), 0.0)
+    t_max = tr.t[k] + shift * dt                                                # parabolic refinement
+    return float(np.mean(np.diff(t_max)))

@@ -7,7 +7,7 @@ import sympy as sp
 from mechanics.rigid_body import (FreeRigidBody, disc_inertia, euler_matrix, solid_torus_inertia,
                                   thin_hoop_inertia)
 from mechanics.tops import (HeavySymmetricTop, free_symmetric_top_rates, free_top_initial_state,
-                            heavy_top_lagrangian, measure_free_top_rates)
+                            heavy_top_lagrangian, measure_free_top_rates, simulated_period, toss)
 
 # The report's listing A.3
 I0, I_PSI, M, L_STEM = 2.33e-3, 1.25e-4, 0.1, 0.15
@@ -319,6 +319,76 @@ def test_nutation_period_against_simulation(top, phi_dot0):
     assert top.nutation_period(THETA0, 0.0, w) == pytest.approx(2 * np.pi * I0 / (I_PSI * w), rel=1e-3)
     with pytest.raises(ValueError, match="equilibrium"):
         top.nutation_period(0.0, 0.0, 2 * top.critical_spin)
+
+
+# -- toss and simulated_period ---------------------------------------------------------------
+def test_toss_plate_rates_match_formulas():
+    """A tossed disc: wobble, spin and medallion rates in the frame of L against the closed forms."""
+    I1, _, I3 = disc_inertia(0.3, 0.12)
+    plate = FreeRigidBody(I1, I1, I3)
+    res = toss(plate, [0.9, -0.6, 12.0])
+    pd, sd = free_symmetric_top_rates(I1, I3, res["omega3"], res["theta_mean"])
+    assert res["theta_spread"] < 1e-9
+    assert res["phi_dot"] == pytest.approx(pd, abs=1e-7)
+    assert res["psi_dot"] == pytest.approx(sd, abs=1e-7) and sd == pytest.approx(-12.0)
+    # tilt from |omega_perp|: tan(theta) = I1 |omega_perp| / (I3 omega3)
+    assert res["theta_mean"] == pytest.approx(np.arctan2(I1 * np.hypot(0.9, 0.6), I3 * 12.0), abs=1e-10)
+    # the medallion seen from the ground turns at phi_dot + psi_dot on average
+    assert res["medallion"] == pytest.approx(pd + sd, abs=1e-3)
+    # L is the body's angular momentum, fixed in space; the L frame puts it on the third axis
+    assert np.linalg.norm(res["L"]) == pytest.approx(np.linalg.norm([I1 * 0.9, -I1 * 0.6, I3 * 12.0]))
+    assert res["rotations"].shape == (4001, 3, 3) and res["t"][-1] == 4.0
+
+
+def test_toss_independent_of_the_initial_orientation():
+    """Rates do not depend on how L lies in space (the L frame is built from the simulation)."""
+    J1, _, J3 = solid_torus_inertia(1.0, 1.0, 0.5)
+    body = FreeRigidBody(J1, J1, J3)
+    omega0, R0 = free_top_initial_state(J1, J3, 3.0, 0.3)
+    a = toss(body, omega0, t_end=6.0, n=6001, orientation0=R0)
+    b = toss(body, omega0, t_end=6.0, n=6001, orientation0=euler_matrix(0.4, 1.3, -0.8))
+    for key in ("phi_dot", "psi_dot", "theta_mean", "medallion"):
+        assert a[key] == pytest.approx(b[key], abs=1e-8)
+    assert a["theta_mean"] == pytest.approx(0.3, abs=1e-10)
+
+
+def test_toss_bad_input():
+    plate = FreeRigidBody(1.0, 1.0, 2.0)
+    with pytest.raises(ValueError, match="t_end"):
+        toss(plate, [0.1, 0.0, 3.0], t_end=0.0)
+    with pytest.raises(ValueError, match="n must"):
+        toss(plate, [0.1, 0.0, 3.0], n=5)
+    with pytest.raises(ValueError, match="omega0"):
+        toss(plate, [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="one turn of psi"):     # psi_dot = -3 rad/s: a turn takes 2.1 s
+        toss(plate, [0.1, 0.0, 3.0], t_end=1.0, n=1001)
+
+
+@pytest.mark.parametrize("phi_dot0, psi_dot0", [(3.0, PSI_DOT0), (0.0, PSI_DOT0), (0.0, 10 * PSI_DOT0)])
+def test_simulated_period_matches_elliptic_formula(top, phi_dot0, psi_dot0):
+    T = top.nutation_period(THETA0, phi_dot0, psi_dot0)
+    T_sim = simulated_period(top, [THETA0, 0, 0, 0, phi_dot0, psi_dot0], 8 * T)
+    assert T_sim == pytest.approx(T, rel=1e-6)
+
+
+def test_simulated_period_reference_values(top):
+    """Case (c) of the report's top: T = 0.40515 s; at three times the spin 0.12726 s, near 2 pi I1/(I3 omega3)."""
+    T = simulated_period(top, [THETA0, 0, 0, 0, 0.0, PSI_DOT0], 3.3)
+    assert T == pytest.approx(0.40515, abs=2e-5)
+    w = 3 * PSI_DOT0
+    T_fast = simulated_period(top, [THETA0, 0, 0, 0, 0.0, w], 1.0)
+    assert T_fast == pytest.approx(0.12726, abs=2e-5)
+    assert T_fast == pytest.approx(2 * np.pi * I0 / (I_PSI * w), rel=0.03)
+
+
+def test_simulated_period_bad_input(top):
+    y0 = [THETA0, 0, 0, 0, 0.0, PSI_DOT0]
+    with pytest.raises(ValueError, match="t_end"):
+        simulated_period(top, y0, -1.0)
+    with pytest.raises(ValueError, match="two maxima"):          # a period is 0.405 s
+        simulated_period(top, y0, 0.5, n=2001)
+    with pytest.raises(ValueError, match="n must"):
+        simulated_period(top, y0, 1.0, n=3)
 
 
 from hypothesis import given, strategies as st  # noqa: E402
