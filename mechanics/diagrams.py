@@ -220,6 +220,8 @@ class _Sketch:
     def axes3(self, length=1.0, labels=("$x$", "$y$", "$z$"), origin=(0, 0, 0), color=INK, lw=1.0, gid="space"):
         o = np.asarray(origin, dtype=float)
         for k, lab in enumerate(labels):
+            if lab is None:
+                continue
             tip = o + length * np.eye(3)[k]
             self.arrow3(o, tip, color=color, lw=lw, head=9, gid=f"{gid}-{k + 1}")
             self.text3(o + 1.13 * length * np.eye(3)[k], lab, color=color)
@@ -239,6 +241,29 @@ class _Sketch:
         else:
             self.curve3(pts, color=color, lw=1.0, gid=gid)
         if label:
+            self.text3(np.asarray(centre) + label_r * radius * mid, label, color=color, size=size)
+        return pts
+
+    def arc_about(self, centre, axis, start, angle, radius, label=None, color=ANGLE, label_r=1.35, arrow=True,
+                  gid=None, size=FONT):
+        """The arc swept by turning direction ``start`` by ``angle`` (right-handed) about ``axis``.
+
+        This is how the angles of the package are defined (e.g. ``e3`` is ``z`` turned by ``theta``
+        about the line of nodes), so the arc shows the sign of the angle as well as its size.
+        """
+        k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        u = np.asarray(start, dtype=float)
+        u = u - (u @ k) * k
+        u /= np.linalg.norm(u)
+        w = np.cross(k, u)
+        t = np.linspace(0.0, angle, max(8, int(60 * abs(angle) / np.pi) + 8))
+        pts = np.asarray(centre) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), w))
+        if arrow and abs(angle) > 1e-6:
+            self.path_arrow(self.p(pts), color=color, lw=1.0, head=8, gid=gid)
+        else:
+            self.curve3(pts, color=color, lw=1.0, gid=gid)
+        if label:
+            mid = np.cos(angle / 2) * u + np.sin(angle / 2) * w
             self.text3(np.asarray(centre) + label_r * radius * mid, label, color=color, size=size)
         return pts
 
@@ -285,6 +310,13 @@ def _arc_points(centre, u, v, radius, n=60):
     t = np.linspace(0, ang, n)
     pts = np.asarray(centre) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), w))
     return pts, np.cos(ang / 2) * u + np.sin(ang / 2) * w
+
+
+def _screen_normal(d, toward=1):
+    """Unit screen vector perpendicular to ``d``, on its right (``toward=1``) or left (-1)."""
+    d = np.asarray(d, dtype=float)
+    n = np.array([d[1], -d[0]])
+    return toward * n / (np.linalg.norm(n) or 1.0)
 
 
 def _angle(name, value):
@@ -629,3 +661,757 @@ def bead_on_hoop(*, theta=0.8, R=1.0, omega=1.0):
     s.arrow((1.2 * R, 0.9 * R), (1.2 * R, 0.45 * R), color=FORCE, gid="gravity")
     s.text((1.3 * R, 0.68 * R), r"$\mathbf{g}$", color=FORCE, ha="left")
     return s.finish()
+
+
+# ============================================================================ three-dimensional
+DEFAULT_CAMERA = (np.radians(18.0), np.radians(32.0))
+
+
+def _floor(s, z=0.0, half=1.0, centre=(0.0, 0.0)):
+    cx, cy = centre
+    quad = np.array([[cx - half, cy - half, z], [cx + half, cy - half, z], [cx + half, cy + half, z],
+                     [cx - half, cy + half, z]])
+    return s.polygon3(quad, facecolor="#f0f0f0", edgecolor="#c8c8c8", lw=0.6, zorder=0, gid="floor")
+
+
+def spherical_pendulum(*, theta=0.6, phi=0.9, l=1.0, camera=DEFAULT_CAMERA):
+    """The spherical pendulum: ``theta`` from the downward vertical, ``phi`` the azimuth about ``z``.
+
+    Parameters
+    ----------
+    theta : float
+        Polar angle of the rod from the downward vertical ``-z`` (rad), in ``[0, pi]``.
+    phi : float
+        Azimuth of the bob about the upward ``z`` axis, from the ``x`` axis (rad).
+    l : float
+        Rod length (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad), see :func:`mechanics.plotting.orthographic_view`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\theta$``, ``$\\varphi$``, ``$l$``, ``$m$``. The bob
+        (gid ``"bob"``) is drawn at :meth:`mechanics.SphericalPendulum.positions`.
+    """
+    from .pendulums import SphericalPendulum
+
+    theta = in_range("theta", theta, 0.0, np.pi)
+    phi = _angle("phi", phi)
+    l = positive("l", l)
+    bob = SphericalPendulum(l=l).positions(np.array([theta, phi, 0.0, 0.0]))
+    s = _Sketch(size=(4.2, 4.6), camera=camera)
+    o = np.zeros(3)
+    _floor(s, 0.0, 0.35 * l)                     # the ceiling the pendulum hangs from
+    s.axes3(0.55 * l)
+    s.dashed3(o, (0, 0, -1.15 * l))
+    c = np.array([0.0, 0.0, bob[2]])             # the centre of the bob's circle of latitude
+    rho = np.hypot(bob[0], bob[1])
+    if rho > 1e-6:
+        s.curve3(s.circle3(c, (0, 0, 1), rho), color=REF, lw=0.7, ls=(0, (1, 2)), gid="latitude")
+        s.dashed3(c, c + np.array([0.75 * l, 0, 0]), lw=0.8)
+        s.dashed3(c, bob, lw=0.8)
+        s.arc_about(c, (0, 0, 1), (1, 0, 0), phi, 0.3 * l, label=r"$\varphi$", gid="phi-arc")
+        s.arc3(o, (0, 0, -1), bob, 0.42 * l, label=r"$\theta$", gid="theta-arc", label_r=1.3)
+    s.line3(o, bob, gid="rod")
+    mid = 0.5 * bob
+    s.text(s.p(mid) + 0.09 * l * np.array([1.0, 0.2]), "$l$")
+    s.mass(s.p(bob), r=0.055 * l, gid="bob")
+    s.text(s.p(bob) + np.array([0.12 * l, -0.05 * l]), "$m$")
+    s.text(s.p(o) + np.array([-0.08 * l, 0.06 * l]), "$O$", size=FONT - 1)
+    return s.finish()
+
+
+def _body_axes(s, R, length, labels=(r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$"), color=ANGLE,
+               origin=(0, 0, 0), gid="body"):
+    o = np.asarray(origin, dtype=float)
+    for k in range(3):
+        tip = o + length * R[k]
+        s.arrow3(o, tip, color=color, lw=1.3, head=10, gid=f"{gid}-{k + 1}", zorder=4)
+        s.text3(o + 1.14 * length * R[k], labels[k], color=color)
+
+
+def rigid_body_frames(*, phi=0.5, theta=0.55, psi=0.35, half_widths=(0.6, 0.38, 0.2), camera=DEFAULT_CAMERA):
+    """A rigid body with the space frame ``x, y, z`` and the body frame ``e1, e2, e3``.
+
+    The body is a box centred at the origin ``O`` (which both frames share); its axes are the
+    rows of :func:`mechanics.rotations.euler_matrix` ``(phi, theta, psi)``: ``e_a = R_ab e~_b``.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        ZXZ Euler angles of the body (rad).
+    half_widths : (float, float, float)
+        Half side lengths of the box along ``e1, e2, e3``, > 0.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``, ``$O$``;
+        body axes with gids ``"body-1"``..``"body-3"``.
+    """
+    from .rotations import euler_matrix
+
+    R = euler_matrix(_angle("phi", phi), _angle("theta", theta), _angle("psi", psi))
+    faces, normals = box_faces(half_widths)
+    s = _Sketch(size=(4.4, 4.4), camera=camera)
+    s.axes3(1.25, color="#555555")
+    _box(s, faces, normals, R)
+    _body_axes(s, R, 1.0)
+    s.text(s.p(np.zeros(3)) + np.array([-0.1, -0.08]), "$O$", size=FONT - 1)
+    return s.finish()
+
+
+def _box(s, faces, normals, R, fill=BODY_FILL, alpha=0.75):
+    """Draw the visible faces of a box (body coordinates -> space by ``R``)."""
+    for face, n in zip(faces, normals):
+        n_space = n @ R
+        if n_space @ s.view > 1e-9:
+            shade = 0.82 + 0.18 * max(0.0, n_space @ np.array([0.3, -0.2, 0.93]))
+            rgb = np.clip(np.array([0.86, 0.9, 0.94]) * shade, 0, 1)
+            s.polygon3(face @ R, facecolor=rgb, edgecolor=INK, lw=0.8, alpha=alpha, zorder=1)
+
+
+def euler_angles(*, phi=0.75, theta=0.6, psi=0.55, camera=(np.radians(20.0), np.radians(35.0))):
+    """The ZXZ Euler angles: ``phi`` about ``z``, ``theta`` about the line of nodes, ``psi`` about ``e3``.
+
+    The body frame is ``R = R3(psi) R1(theta) R3(phi)`` (:func:`mechanics.rotations.euler_matrix`,
+    rows ``e1, e2, e3``). The line of nodes ``N = (cos phi, sin phi, 0)``, where the body's
+    ``e1``-``e2`` plane cuts the ``x``-``y`` plane, is the ``x`` axis after the first rotation;
+    ``phi`` is the angle from ``x`` to ``N``, ``theta`` from ``z`` to ``e3`` and ``psi`` from ``N``
+    to ``e1``.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Euler angles (rad); ``theta`` in ``(0, pi)`` so that the line of nodes exists.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``,
+        ``$N$``, ``$\\phi$``, ``$\\theta$``, ``$\\psi$``; the line of nodes has gid ``"nodes"``.
+    """
+    from .rotations import euler_matrix
+
+    phi, psi = _angle("phi", phi), _angle("psi", psi)
+    theta = in_range("theta", theta, 1e-3, np.pi - 1e-3)
+    R = euler_matrix(phi, theta, psi)
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    s = _Sketch(size=(4.6, 4.6), camera=camera)
+    o = np.zeros(3)
+    # the two planes: space x-y and body e1-e2
+    s.polygon3(s.circle3(o, (0, 0, 1), 1.0), facecolor="#eeeeee", edgecolor="#aaaaaa", alpha=0.8, zorder=0)
+    s.polygon3(s.circle3(o, R[2], 1.0), facecolor=ANGLE, edgecolor=ANGLE, alpha=0.08, zorder=0, lw=0.7)
+    s.axes3(1.3, color="#555555")
+    s.line3(-1.2 * N, 1.2 * N, color=INK, lw=1.0, ls=(0, (5, 2, 1, 2)), gid="nodes")
+    s.text3(1.32 * N, "$N$")
+    _body_axes(s, R, 1.05)
+    s.arc_about(o, (0, 0, 1), (1, 0, 0), phi, 0.55, label=r"$\phi$", gid="phi-arc")
+    s.arc_about(o, N, (0, 0, 1), theta, 0.6, label=r"$\theta$", gid="theta-arc")
+    s.arc_about(o, R[2], N, psi, 0.78, label=r"$\psi$", gid="psi-arc")
+    return s.finish()
+
+
+def heavy_top(*, theta=0.55, phi=0.9, psi=0.7, l=1.0, camera=(np.radians(16.0), np.radians(-72.0)),
+              show_rates=True):
+    """The heavy symmetric top on a fixed pivot; ``theta`` is measured from the UPWARD vertical.
+
+    The figure axis is ``e3`` = the third row of :func:`mechanics.rotations.euler_matrix`
+    ``(phi, theta, psi)``, ``(sin(theta) sin(phi), -sin(theta) cos(phi), cos(theta))`` (as in
+    :meth:`mechanics.HeavySymmetricTop.locus`); the centre of mass is at ``l e3``. ``phi`` is the
+    angle from ``x`` to the line of nodes ``N`` (horizontal, perpendicular to ``e3``), ``psi`` the
+    angle from ``N`` to the body axis ``e1`` (a mark on the top's disc).
+
+    Parameters
+    ----------
+    theta : float
+        Tilt of the figure axis from the upward vertical (rad), in ``[0, pi/2]``.
+    phi, psi : float
+        Precession and spin angles (rad).
+    l : float
+        Pivot-to-centre-of-mass distance (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad).
+    show_rates : bool
+        Draw the precession ``phi_dot`` (about ``z``) and spin ``psi_dot`` (about ``e3``) arrows.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_3$``, ``$\\theta$``, ``$\\phi$``, ``$\\psi$``,
+        ``$l$``, ``$M\\mathbf{g}$``, ``$O$``, ``$N$`` (and ``$\\dot\\phi$``, ``$\\dot\\psi$``); the figure
+        axis has gid ``"figure-axis"`` and runs from the pivot along ``e3``.
+    """
+    from scipy.spatial import ConvexHull
+
+    from .rotations import euler_matrix
+
+    theta = in_range("theta", theta, 0.0, np.pi / 2)
+    phi, psi = _angle("phi", phi), _angle("psi", psi)
+    l = positive("l", l)
+    R = euler_matrix(phi, theta, psi)
+    e1, e3 = R[0], R[2]
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    s = _Sketch(size=(4.4, 4.8), camera=camera)
+    o = np.zeros(3)
+    _floor(s, 0.0, 0.95 * l)
+    s.axes3(0.8 * l, labels=("$x$", None, None), color="#555555")
+    s.dashed3(o, (0, 0, 1.75 * l), zorder=3)
+    s.text3((0, 0, 1.85 * l), "$z$", color="#555555")
+    s.line3(-0.0 * N, 0.9 * l * N, color=INK, lw=0.9, ls=(0, (5, 2, 1, 2)), gid="nodes")
+    s.text3(1.02 * l * N, "$N$")
+    s.arc_about(o, (0, 0, 1), (1, 0, 0), phi, 0.45 * l, label=r"$\phi$", gid="phi-arc")
+    # the body: a cone from the pivot to a disc of radius a at the centre of mass
+    cm = l * e3
+    a = 0.5 * l
+    rim = s.circle3(cm, e3, a, n=180)
+    pts = s.p(np.vstack([o, rim]))
+    hull = pts[ConvexHull(pts).vertices]
+    body = Polygon(hull, closed=True, facecolor=BODY_FILL, edgecolor=INK, lw=LW, zorder=2)
+    s.ax.add_patch(body)
+    disc_visible = e3 @ s.view > 0
+    s.polygon3(rim, facecolor="#c7d5e3" if disc_visible else BODY_FILL, edgecolor=INK, lw=LW, zorder=2,
+               gid="disc")
+    s.line3(o, 1.8 * l * e3, color=INK, lw=1.0, ls=(0, (6, 2, 1, 2)), gid="figure-axis", zorder=3)
+    s.text3(1.9 * l * e3, r"$\mathbf{e}_3$")
+    if disc_visible:
+        s.line3(cm, cm + a * e1, color=INK, lw=1.0, zorder=3, gid="mark")
+        s.dashed3(cm, cm + a * N, lw=0.8, zorder=3)
+        s.arc_about(cm, e3, N, psi, 0.55 * a, label=r"$\psi$", gid="psi-arc", size=FONT - 1)
+    s.arc_about(o, N, (0, 0, 1), theta, 0.55 * l, label=r"$\theta$", gid="theta-arc")
+    s.mass(s.p(cm), r=0.03 * l, gid="cm")
+    side = np.cross(e3, s.view)
+    side = side / (np.linalg.norm(side) or 1.0)
+    s.text(s.p(0.3 * l * e3) + 0.09 * l * _screen_normal(s.p(e3), toward=-1), "$l$")
+    s.arrow3(cm, cm + np.array([0, 0, -0.55 * l]), color=FORCE, gid="weight", zorder=4)
+    s.text(s.p(cm + np.array([0, 0, -0.45 * l])) + np.array([-0.17 * l, 0.0]), r"$M\mathbf{g}$", color=FORCE,
+           bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.6))
+    s.text(s.p(o) + np.array([-0.09 * l, -0.07 * l]), "$O$", size=FONT - 1)
+    if show_rates:
+        s.spin3((0, 0, 1.6 * l), (0, 0, 1), 0.15 * l, label=None, gid="precession")
+        s.text(s.p((0, 0, 1.6 * l)) + np.array([-0.27 * l, 0.0]), r"$\dot\phi$", color=MOTION)
+        s.spin3(1.62 * l * e3, e3, 0.12 * l, label=None, gid="spin")
+        s.text(s.p(1.62 * l * e3) + 0.24 * l * _screen_normal(s.p(e3), toward=1), r"$\dot\psi$", color=MOTION)
+    return s.finish()
+
+
+def feynman_plate(*, theta=0.35, camera=(np.radians(12.0), np.radians(-8.0))):
+    """Feynman's wobbling plate: a thin disc whose normal ``e3`` is tilted by ``theta`` from ``L``.
+
+    The angular momentum ``L`` is vertical and fixed; the plate's normal ``e3`` circles it (the
+    *wobble*, ``phi_dot``) while the plate turns about ``e3`` relative to the wobble (the *spin*,
+    ``psi_dot``). The angular velocity ``omega`` is taken from
+    :func:`mechanics.tops.free_top_initial_state` for a uniform disc (``I3 = 2 I1``): it lies in the
+    plane of ``L`` and ``e3``, on the far side of ``L`` from ``e3`` (``tan`` of its angle to ``e3`` is
+    ``(I3/I1) tan(theta)``).
+
+    Parameters
+    ----------
+    theta : float
+        Tilt of the plate's normal from ``L`` (rad), in ``(0, pi/2)``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\mathbf{L}$``, ``$\\mathbf{e}_3$``, ``$\\boldsymbol{\\omega}$``, ``$\\theta$``,
+        ``wobble $\\dot\\phi$``, ``spin $\\dot\\psi$``; arrows with gids ``"L"``, ``"e3"``, ``"omega"``
+        (``omega`` drawn with length 1.1, ``L`` 1.5, ``e3`` 1.2).
+    """
+    from .inertia import disc_inertia
+    from .tops import free_top_initial_state
+
+    theta = in_range("theta", theta, 1e-3, np.pi / 2 - 1e-3)
+    I1, _, I3 = disc_inertia(1.0, 1.0)
+    omega_body, R0 = free_top_initial_state(I1, I3, 1.0, theta)
+    omega = R0.T @ omega_body                      # space components
+    e3 = R0[2]
+    L = R0.T @ (np.array([I1, I1, I3]) * omega_body)
+    s = _Sketch(size=(4.4, 4.4), camera=camera)
+    o = np.zeros(3)
+    rim = s.circle3(o, e3, 1.0, n=200)
+    s.polygon3(rim, facecolor="#e8eef4", edgecolor=INK, lw=LW, zorder=1, gid="plate")
+    inner = s.circle3(o, e3, 0.72, n=200)
+    s.curve3(inner, color="#9aa7b4", lw=0.7)
+    s.mass(s.p(0.86 * R0[0]), r=0.03, color=FORCE, gid="medallion")
+    s.arrow3(o, 1.5 * L / np.linalg.norm(L), color=INK, gid="L", zorder=4)
+    s.text3(1.62 * L / np.linalg.norm(L), r"$\mathbf{L}$")
+    s.arrow3(o, 1.2 * e3, color=ANGLE, gid="e3", zorder=4)
+    s.text3(1.32 * e3, r"$\mathbf{e}_3$", color=ANGLE)
+    w = omega / np.linalg.norm(omega)
+    s.arrow3(o, 1.1 * w, color=MOTION, gid="omega", zorder=4)
+    s.text3(1.2 * w, r"$\boldsymbol{\omega}$", color=MOTION)
+    s.arc3(o, L, e3, 0.75, label=r"$\theta$", label_r=1.22, size=FONT - 1)
+    zL = L / np.linalg.norm(L)
+    s.spin3(1.36 * zL, zL, 0.2, start=-0.6, sweep=1.5 * np.pi, gid="wobble")
+    s.text(s.p(1.36 * zL) + np.array([0.28, 0.02]), r"wobble $\dot\phi$", color=MOTION, ha="left",
+           size=FONT - 1)
+    s.spin3(1.02 * e3, e3, 0.16, start=2.2, sweep=-1.4 * np.pi, gid="spin")
+    s.text(s.p(1.02 * e3) + np.array([-0.3, 0.0]), r"spin $\dot\psi$", color=MOTION, ha="right",
+           size=FONT - 1)
+    return s.finish()
+
+
+def hula_hoop(*, x0=1.0, r=0.3, camera=(np.radians(24.0), np.radians(-60.0))):
+    """The hula hoop: a solid torus of major radius ``x0`` and tube radius ``r``, cut open.
+
+    The tube is the disc of radius ``r`` centred at distance ``x0`` from the symmetry axis ``e3``
+    (the report's construction: a disc in the ``x``-``z`` plane at ``(x0, 0, 0)`` swept about
+    ``z``). A quarter of the torus facing the reader is cut away to show two cross-sections.
+
+    Parameters
+    ----------
+    x0 : float
+        Major radius (m), > 0.
+    r : float
+        Tube radius (m), ``0 < r <= x0``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x_0$``, ``$r$``, ``$\\mathbf{e}_3$``, ``$O$``.
+    """
+    x0 = positive("x0", x0)
+    r = positive("r", r)
+    if r > x0:
+        raise ValueError(f"r (tube radius) must not exceed x0 (major radius): r = {r:g} > x0 = {x0:g}")
+    s = _Sketch(size=(4.8, 3.6), camera=camera)
+    view = s.view
+    az_view = np.arctan2(view[1], view[0])
+    cut0, cut1 = az_view - np.pi / 4, az_view + np.pi / 4      # the removed quarter faces the camera
+    nu, nv = 72, 28
+    u = np.linspace(cut1, cut0 + 2 * np.pi, nu + 1)
+    v = np.linspace(0, 2 * np.pi, nv + 1)
+    light = np.array([-0.3, -0.5, 0.8])
+    light /= np.linalg.norm(light)
+    quads = []
+    for i in range(nu):
+        for j in range(nv):
+            uu = (u[i], u[i + 1], u[i + 1], u[i])
+            vv = (v[j], v[j], v[j + 1], v[j + 1])
+            pts = np.array([[(x0 + r * np.cos(b)) * np.cos(a), (x0 + r * np.cos(b)) * np.sin(a), r * np.sin(b)]
+                            for a, b in zip(uu, vv)])
+            am, bm = 0.5 * (u[i] + u[i + 1]), 0.5 * (v[j] + v[j + 1])
+            n = np.array([np.cos(bm) * np.cos(am), np.cos(bm) * np.sin(am), np.sin(bm)])
+            if n @ view <= 0:
+                continue
+            quads.append((pts.mean(axis=0) @ view, pts, 0.55 + 0.45 * max(0.0, n @ light)))
+    # the two cut faces: discs in the meridian planes at cut0 and cut1
+    for a, sign in ((cut0, 1.0), (cut1, -1.0)):
+        radial = np.array([np.cos(a), np.sin(a), 0.0])
+        normal = sign * np.array([-np.sin(a), np.cos(a), 0.0])   # outward from the remaining body
+        if normal @ view > 0:
+            ring = np.array([x0 * radial + r * (np.cos(b) * radial + np.sin(b) * np.array([0, 0, 1.0]))
+                             for b in np.linspace(0, 2 * np.pi, 60)])
+            quads.append((x0 * radial @ view, ring, -1.0))
+    for _, pts, shade in sorted(quads, key=lambda q: q[0]):
+        if shade < 0:
+            s.polygon3(pts, facecolor="#c9a27a", edgecolor=INK, lw=0.8, zorder=2, gid="section")
+        else:
+            rgb = np.clip(np.array([0.80, 0.86, 0.93]) * shade + 0.1, 0, 1)
+            s.polygon3(pts, facecolor=rgb, edgecolor=rgb, lw=0.3, zorder=2)
+    o = np.zeros(3)
+    s.line3((0, 0, -0.8 * x0), (0, 0, 1.0 * x0), color=INK, lw=1.0, ls=(0, (6, 2, 1, 2)), zorder=3)
+    s.arrow3((0, 0, 1.0 * x0), (0, 0, 1.25 * x0), color=INK, head=10, zorder=3)
+    s.text3((0, 0, 1.36 * x0), r"$\mathbf{e}_3$")
+    # dimensions on the cut face that the camera sees
+    a = cut1 if (np.array([np.sin(cut1), -np.cos(cut1), 0.0]) @ view > 0) else cut0
+    radial = np.array([np.cos(a), np.sin(a), 0.0])
+    c = x0 * radial
+    s.line3(o, c, color=ANGLE, lw=1.1, zorder=4, gid="x0")
+    s.mass(s.p(c), r=0.018 * x0, color=ANGLE)
+    s.text(s.p(0.5 * c) + np.array([0.0, 0.09 * x0]), "$x_0$", color=ANGLE)
+    tip = c + r * (np.cos(0.9) * radial + np.sin(0.9) * np.array([0, 0, 1.0]))
+    s.line3(c, tip, color=FORCE, lw=1.1, zorder=4, gid="r")
+    s.text(s.p(tip) + 0.1 * x0 * _screen_normal(s.p(tip - c), toward=-1) + np.array([0.0, 0.05 * x0]), "$r$",
+           color=FORCE)
+    s.text(s.p(o) + np.array([-0.08 * x0, -0.08 * x0]), "$O$", size=FONT - 1)
+    return s.finish()
+
+
+def inertia_box(*, a=1.2, b=0.8, c=0.45, phi=0.0, theta=0.0, psi=0.0,
+                camera=(np.radians(22.0), np.radians(-58.0))):
+    """A uniform box with side lengths ``a, b, c`` and its principal axes ``e1, e2, e3`` through the centre.
+
+    Parameters
+    ----------
+    a, b, c : float
+        Side lengths along ``e1, e2, e3`` (m), > 0 (the principal moments are
+        :func:`mechanics.inertia.cuboid_inertia` ``(m, a, b, c)``).
+    phi, theta, psi : float
+        ZXZ Euler angles of the box in the space frame (rad); 0 puts ``e1, e2, e3`` along ``x, y, z``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$a$``, ``$b$``, ``$c$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``,
+        ``CM``.
+    """
+    from .rotations import euler_matrix
+
+    a, b, c = positive("a", a), positive("b", b), positive("c", c)
+    R = euler_matrix(_angle("phi", phi), _angle("theta", theta), _angle("psi", psi))
+    hw = np.array([a, b, c]) / 2
+    faces, normals = box_faces(hw)
+    s = _Sketch(size=(4.6, 3.8), camera=camera)
+    # hidden parts of the axes first (dashed), then the faces, then the visible parts
+    for k in range(3):
+        s.line3(-hw[k] * R[k], hw[k] * R[k], color=ANGLE, lw=0.8, ls=(0, (3, 2)), zorder=0)
+    _box(s, faces, normals, R, alpha=0.6)
+    length = max(hw) * 0.55
+    for k, lab in enumerate((r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$")):
+        s.arrow3(hw[k] * R[k], (hw[k] + length) * R[k], color=ANGLE, lw=1.3, head=10, gid=f"body-{k + 1}",
+                 zorder=4)
+        s.text3((hw[k] + 1.2 * length) * R[k], lab, color=ANGLE)
+    s.mass(s.p(np.zeros(3)), r=0.025 * max(hw), gid="cm")
+    s.text(s.p(np.zeros(3)) + np.array([0.06, -0.08]) * max(hw), "CM", size=FONT - 3)
+    # dimension labels at the midpoints of three edges that meet at a visible corner
+    corner = np.array([np.sign((R[k] @ s.view) or 1.0) for k in range(3)]) * hw
+    centre2 = s.p(np.zeros(3))
+    k_up = int(np.argmax([abs(s.p(R[k])[1]) for k in range(3)]))   # the most vertical axis on screen
+    for k, lab in enumerate(("$a$", "$b$", "$c$")):
+        mid = corner.copy()
+        if k != k_up:            # label the bottom edges, which are on the outline
+            mid[k_up] = -np.sign(s.p(R[k_up])[1]) * hw[k_up]
+        mid[k] = 0.0
+        mid2 = s.p(mid @ R)
+        n = _screen_normal(s.p(R[k]))
+        n = n * (np.sign(n @ (mid2 - centre2)) or 1.0)
+        s.text(mid2 + 0.14 * max(hw) * n, lab)
+    return s.finish()
+
+
+def foucault_pendulum(*, latitude=np.radians(48.0), camera=(np.radians(16.0), np.radians(-60.0))):
+    """The Earth turning at ``Omega`` about its axis, and the local frame of a Foucault pendulum.
+
+    At a point of latitude ``lambda`` the local axes are ``x`` east, ``y`` north and ``z`` up (the
+    axes of :class:`mechanics.pendulums.FoucaultPendulum`, ``y = (x, y, x', y')``). Only the
+    vertical component ``Omega sin(lambda)`` of the Earth's rotation turns the swing plane; the curved
+    arrow shows the sense of the precession, clockwise seen from above in the northern hemisphere
+    and anticlockwise in the southern.
+
+    Parameters
+    ----------
+    latitude : float
+        Latitude ``lambda`` of the pendulum (rad), in ``[-pi/2, pi/2]``.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\boldsymbol{\\Omega}$``, ``$\\lambda$``, ``$x$ (east)``, ``$y$ (north)``, ``$z$``,
+        ``$\\Omega\\sin\\lambda$``, ``equator``; the local axes have gids ``"east"``, ``"north"``, ``"up"``
+        (drawn with length 0.5, the Earth's radius is 1) and ``fig.local_frame`` holds their space
+        components (``z`` along the Earth's axis).
+    """
+    lam = in_range("latitude", latitude, -np.pi / 2, np.pi / 2)
+    s = _Sketch(size=(4.6, 4.6), camera=camera)
+    view = s.view
+    t = np.linspace(0, 2 * np.pi, 240)
+    outline = np.column_stack([np.cos(t), np.sin(t)])
+    disc = Polygon(outline, closed=True, facecolor="#e9f0f6", edgecolor=INK, lw=LW, zorder=1, gid="earth")
+    s.ax.add_patch(disc)
+    s._track(outline)
+    # equator: solid in front, dotted behind
+    eq = s.circle3(np.zeros(3), (0, 0, 1), 1.0, n=360)
+    front = eq @ view >= 0
+    for mask, ls in ((front, "-"), (~front, (0, (1, 2)))):
+        pts = np.where(mask[:, None], eq, np.nan)
+        s.ax.plot(*s.p(pts).T, color="#6b7b8c", lw=0.8, ls=ls, zorder=2)
+    lon = np.arctan2(view[1], view[0]) + np.radians(35.0)      # a meridian turned slightly from the camera
+    radial_eq = np.array([np.cos(lon), np.sin(lon), 0.0])
+    P = np.cos(lam) * radial_eq + np.array([0, 0, np.sin(lam)])
+    east = np.array([-np.sin(lon), np.cos(lon), 0.0])
+    north = np.cross(P, east)
+    mer = np.array([np.cos(b) * radial_eq + np.sin(b) * np.array([0, 0, 1.0]) for b in np.linspace(-np.pi / 2, np.pi / 2, 90)])
+    s.curve3(mer, color="#6b7b8c", lw=0.8, zorder=2)
+    s.text3(np.array([np.cos(lon + 0.9), np.sin(lon + 0.9), -0.1]), "equator", color="#6b7b8c", size=FONT - 3)
+    # rotation axis
+    s.line3((0, 0, -1.0), (0, 0, 1.0), color=INK, lw=0.9, ls=(0, (6, 2, 1, 2)), zorder=3)
+    s.arrow3((0, 0, 1.0), (0, 0, 1.4), color=MOTION, lw=1.4, gid="Omega", zorder=4)
+    s.spin3((0, 0, 1.2), (0, 0, 1), 0.16, gid="earth-spin")
+    s.text3((0, 0, 1.52), r"$\boldsymbol{\Omega}$", color=MOTION)
+    # latitude
+    o = np.zeros(3)
+    s.line3(o, radial_eq, color=REF, lw=0.8, ls=(0, (4, 3)), zorder=3)
+    s.line3(o, P, color=INK, lw=0.9, zorder=3)
+    s.arc3(o, radial_eq, P, 0.35, label=r"$\lambda$", arrow=True, gid="latitude-arc")
+    # local frame at P
+    L = 0.5
+    for vec, lab, gid, ha in ((east, "$x$ (east)", "east", "left"), (north, "$y$ (north)", "north", "right"),
+                              (P, "$z$", "up", "right")):
+        s.arrow3(P, P + L * vec, color=ANGLE, lw=1.3, head=10, gid=gid, zorder=5)
+        s.text(s.p(P + 1.08 * L * vec) + (0.03 if ha == "left" else -0.03, 0.0), lab, color=ANGLE, size=FONT - 1,
+               ha=ha, bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.4))
+    s.mass(s.p(P), r=0.022, gid="site")
+    s.fig.local_frame = dict(site=P, east=east, north=north, up=P)
+    sense = -np.sign(lam) if lam != 0 else 0.0
+    if sense:
+        s.spin3(P + 1.3 * L * P, sense * P, 0.1, gid="precession", color=FORCE, sweep=1.5 * np.pi)
+        s.text(s.p(P + 1.3 * L * P) + np.array([0.15, 0.0]), r"$\Omega\sin\lambda$", color=FORCE, ha="left",
+               size=FONT - 1)
+    return s.finish()
+
+
+def poinsot_construction(*, I=(1.0, 2.0, 3.0), omega0=(0.55, 0.45, 0.75),
+                         camera=(np.radians(24.0), np.radians(-62.0))):
+    """Poinsot's construction: the energy ellipsoid rolls on the invariable plane.
+
+    The ellipsoid ``omega . I omega = 2T`` (body-fixed, centred at the fixed point ``O``) touches
+    the plane perpendicular to ``L = I omega`` at the tip of ``omega``: its normal there is
+    ``grad(omega . I omega)/2 = L``, and the plane's distance from ``O`` is
+    ``omega . L / |L| = 2T/|L|``, constant. The polhode (:func:`mechanics.rigid_body.polhode`) is
+    the curve traced on the ellipsoid. The scene is turned so that ``L`` points up.
+
+    Parameters
+    ----------
+    I : (float, float, float)
+        Principal moments (kg m^2), > 0.
+    omega0 : (float, float, float)
+        Body angular velocity at the instant drawn (rad/s), not zero.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\mathbf{L}$``, ``$\\boldsymbol{\\omega}$``, ``$O$``, ``$2T/|\\mathbf{L}|$``,
+        ``invariable plane``, ``energy ellipsoid``, ``polhode``. The figure carries
+        ``fig.poinsot = dict(T=..., L=..., distance=..., contact=...)`` (space components).
+    """
+    from .rigid_body import polhode
+
+    I = np.array([positive(f"I{k + 1}", v) for k, v in enumerate(I)])
+    w = np.array([finite(f"omega0[{k}]", v) for k, v in enumerate(omega0)])
+    if not np.any(w):
+        raise ValueError("omega0 must not be zero")
+    Lb = I * w
+    T = 0.5 * w @ Lb
+    Q = _rotation_to_z(Lb / np.linalg.norm(Lb))      # body components -> drawing frame (L up)
+    contact = Q @ w
+    Lhat = np.array([0.0, 0.0, 1.0])
+    d = 2 * T / np.linalg.norm(Lb)
+    s = _Sketch(size=(4.8, 4.4), camera=camera)
+    S = s.screen
+    # the ellipsoid's outline: x^T A x = 1 with A = Q diag(I / 2T) Q^T projects to s^T M^-1 s = 1
+    A_inv = Q @ np.diag(2 * T / I) @ Q.T
+    M = S.T @ A_inv @ S
+    C = np.linalg.cholesky(M)
+    t = np.linspace(0, 2 * np.pi, 240)
+    outline = (C @ np.vstack([np.cos(t), np.sin(t)])).T
+    s.ax.add_patch(Polygon(outline, closed=True, facecolor="#e4ecf3", edgecolor=INK, lw=LW, zorder=1,
+                           gid="ellipsoid"))
+    s._track(outline)
+    semi = np.sqrt(2 * T / I)
+    for k in range(3):                                 # the principal sections, front halves solid
+        i, j = [m for m in range(3) if m != k]
+        ring = np.zeros((240, 3))
+        ring[:, i], ring[:, j] = semi[i] * np.cos(t), semi[j] * np.sin(t)
+        ring = ring @ Q.T
+        front = ring @ s.view >= 0
+        s.ax.plot(*s.p(np.where(front[:, None], ring, np.nan)).T, color="#8797a8", lw=0.6, zorder=2)
+    path = (Q @ polhode(*I, w, n_points=300)).T
+    front = path @ s.view >= -1e-9
+    s.ax.plot(*s.p(np.where(front[:, None], path, np.nan)).T, color=MOTION, lw=1.4, zorder=3, gid="polhode")
+    s.ax.plot(*s.p(np.where(~front[:, None], path, np.nan)).T, color=MOTION, lw=0.9, ls=(0, (1, 2)), zorder=3)
+    # the invariable plane, a square about the contact point, seen from slightly above
+    half = 1.05 * semi.max()
+    foot = d * Lhat
+    cx, cy = contact[0], contact[1]
+    plane = np.array([[cx - half, cy - half, d], [cx + half, cy - half, d], [cx + half, cy + half, d],
+                      [cx - half, cy + half, d]])
+    s.polygon3(plane, facecolor="#f2e3c9", edgecolor="#a08760", alpha=0.55, lw=0.8, zorder=4, gid="plane")
+    corner = plane[np.argmax(s.p(plane)[:, 0])]
+    s.text(s.p(corner) + np.array([0.0, 0.06]) * semi.max(), "invariable plane", color="#7a6440",
+           size=FONT - 3, ha="right", va="bottom")
+    o = np.zeros(3)
+    s.arrow3(o, contact, color=MOTION, gid="omega", zorder=6)
+    s.text(s.p(0.5 * contact) + 0.1 * semi.max() * _screen_normal(s.p(contact), toward=1),
+           r"$\boldsymbol{\omega}$", color=MOTION)
+    s.mass(s.p(contact), r=0.025 * semi.max(), color=MOTION, gid="contact")
+    s.line3(o, foot, color=INK, lw=0.8, ls=(0, (4, 3)), zorder=5)
+    s.arrow3(foot, foot + 0.55 * semi.max() * Lhat, color=INK, gid="L", zorder=6)
+    s.text3(foot + 0.66 * semi.max() * Lhat, r"$\mathbf{L}$")
+    # distance of the plane: a dimension arrow beside L
+    side = 0.5 * semi.max() * np.cross(Lhat, s.view) / np.linalg.norm(np.cross(Lhat, s.view))
+    s.arrow3(side + 0.5 * foot, side, color=FORCE, lw=0.9, head=8, zorder=6)
+    s.arrow3(side + 0.5 * foot, side + foot, color=FORCE, lw=0.9, head=8, zorder=6, gid="distance")
+    s.text(s.p(side + 0.5 * foot) + np.array([0.05, 0.0]) * semi.max(), r"$2T/|\mathbf{L}|$", color=FORCE,
+           ha="left", bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.5))
+    s.text(s.p(o) + np.array([-0.06, -0.06]) * semi.max(), "$O$", size=FONT - 1)
+    s.text(outline[np.argmin(outline[:, 0] + 0.3 * outline[:, 1])] + np.array([-0.05, -0.05]) * semi.max(),
+           "energy ellipsoid", size=FONT - 3, ha="right", color="#55677a")
+    far_left = path[np.argmin(s.p(path)[:, 0])]
+    s.text(s.p(far_left) + np.array([-0.04, 0.0]) * semi.max(), "polhode", size=FONT - 3, color=MOTION,
+           ha="right")
+    fig = s.finish()
+    fig.poinsot = dict(T=T, L=Q @ Lb, distance=d, contact=contact)
+    return fig
+
+
+def _rotation_to_z(n):
+    """A rotation matrix ``Q`` with ``Q @ n = (0, 0, 1)`` for a unit vector ``n`` (Rodrigues)."""
+    z = np.array([0.0, 0.0, 1.0])
+    v = np.cross(n, z)
+    c = float(n @ z)
+    if np.linalg.norm(v) < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1 + c)
+
+
+# ============================================================================ reading order
+def chapter_map(chapters, edges, *, reduce=True, width=8.0, box_width=1.9, wrap=20, colors=None):
+    """A layered diagram of the reading order: each chapter below the chapters it needs.
+
+    Parameters
+    ----------
+    chapters : sequence of (key, label) or (key, label, group)
+        The chapters in reading order; ``label`` is the text of the box (wrapped at ``wrap``
+        characters), ``group`` an optional name that selects the box colour (e.g. the part of the
+        book).
+    edges : iterable of (key, needed_key)
+        "``key`` needs ``needed_key``": an arrow is drawn from ``needed_key`` down to ``key``.
+    reduce : bool
+        Drop edges implied by others (``a`` needs ``b`` and ``b`` needs ``c`` make ``a``-``c``
+        redundant), so that only the direct prerequisites are drawn.
+    width : float
+        Figure width in inches.
+    box_width : float
+        Width of a box, in inches.
+    wrap : int
+        Characters per line of a label.
+    colors : mapping group -> colour, optional
+        Box colours by group; by default light tints of the book's colour cycle.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One text artist per chapter label (gid ``"chapter-<key>"``); ``fig.layers`` maps each key to its
+        layer (0 for the chapters that need nothing).
+
+    Raises
+    ------
+    ValueError
+        For duplicate or unknown keys, a chapter that needs itself, or a cycle.
+    """
+    items = [tuple(c) for c in chapters]
+    if not items:
+        raise ValueError("chapters must not be empty")
+    for c in items:
+        if len(c) not in (2, 3):
+            raise ValueError(f"each chapter must be (key, label) or (key, label, group), got {c!r}")
+    keys = [c[0] for c in items]
+    if len(set(keys)) != len(keys):
+        raise ValueError("chapter keys must be unique")
+    label = {c[0]: str(c[1]) for c in items}
+    group = {c[0]: (c[2] if len(c) == 3 else None) for c in items}
+    needs: dict = {k: set() for k in keys}
+    for e in edges:
+        a, b = e
+        if a not in needs or b not in needs:
+            raise ValueError(f"edge {e!r} names a chapter that is not in chapters")
+        if a == b:
+            raise ValueError(f"chapter {a!r} cannot need itself")
+        needs[a].add(b)
+    # layers: longest chain of prerequisites (raises on a cycle)
+    layer: dict = {}
+    visiting: set = set()
+
+    def depth(k):
+        if k in layer:
+            return layer[k]
+        if k in visiting:
+            raise ValueError(f"the edges contain a cycle through {k!r}")
+        visiting.add(k)
+        layer[k] = 1 + max((depth(b) for b in needs[k]), default=-1)
+        visiting.discard(k)
+        return layer[k]
+
+    for k in keys:
+        depth(k)
+
+    def ancestors(k):
+        out, stack = set(), list(needs[k])
+        while stack:
+            b = stack.pop()
+            if b not in out:
+                out.add(b)
+                stack.extend(needs[b])
+        return out
+
+    drawn = {k: set(needs[k]) for k in keys}
+    if reduce:
+        for k in keys:
+            drawn[k] = {b for b in needs[k] if not any(b in ancestors(c) for c in needs[k] if c != b)}
+    # order within layers: reading order, then two sweeps of the barycentre of the prerequisites
+    n_layers = max(layer.values()) + 1
+    rows = [[k for k in keys if layer[k] == i] for i in range(n_layers)]
+    pos = {k: float(j) for row in rows for j, k in enumerate(row)}
+    for _ in range(2):
+        for row in rows[1:]:
+            row.sort(key=lambda k: (np.mean([pos[b] for b in drawn[k]]) if drawn[k] else pos[k], keys.index(k)))
+            for j, k in enumerate(row):
+                pos[k] = float(j)
+    widest = max(len(r) for r in rows)
+    gap_x = max(box_width * 1.12, width / max(widest, 1))
+    lines = {k: textwrap.fill(label[k], wrap) for k in keys}
+    max_lines = max(v.count("\n") + 1 for v in lines.values())
+    box_h = 0.2 + 0.19 * max_lines
+    gap_y = box_h + 0.45
+    fig_w = max(width, widest * gap_x)
+    fig_h = n_layers * gap_y + 0.1
+    fig = Figure(figsize=(fig_w, fig_h), layout="none")
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_axis_off()
+    ax.set_xlim(0, fig_w)
+    ax.set_ylim(0, fig_h)
+    groups = [g for g in dict.fromkeys(group[k] for k in keys)]
+    palette = {g: _tint(BOOK_COLORS[i % len(BOOK_COLORS)], 0.8) for i, g in enumerate(groups)}
+    if colors:
+        palette.update(colors)
+    centre = {}
+    for i, row in enumerate(rows):
+        y = fig_h - 0.05 - gap_y * (i + 0.5)
+        x0 = (fig_w - len(row) * gap_x) / 2 + gap_x / 2
+        for j, k in enumerate(row):
+            centre[k] = np.array([x0 + j * gap_x, y])
+    for k in keys:
+        x, y = centre[k]
+        box = FancyBboxPatch((x - box_width / 2, y - box_h / 2), box_width, box_h,
+                             boxstyle="round,pad=0.02,rounding_size=0.08", facecolor=palette[group[k]],
+                             edgecolor=INK, lw=0.9, zorder=2)
+        ax.add_patch(box)
+        t = ax.text(x, y, lines[k], ha="center", va="center", fontsize=9, zorder=3, linespacing=1.15)
+        t.set_gid(f"chapter-{k}")
+    for k in keys:
+        for b in sorted(drawn[k], key=keys.index):
+            a_xy = centre[b] - np.array([0, box_h / 2 + 0.02])
+            b_xy = centre[k] + np.array([0, box_h / 2 + 0.02])
+            skip = layer[k] - layer[b] > 1
+            arr = FancyArrowPatch(tuple(a_xy), tuple(b_xy), arrowstyle="-|>", mutation_scale=10, color="#555555",
+                                  lw=0.9, shrinkA=0, shrinkB=0, zorder=1,
+                                  connectionstyle="arc3,rad=0.25" if skip else "arc3,rad=0.0")
+            arr.set_gid(f"needs-{k}-{b}")
+            ax.add_patch(arr)
+    fig.layers = dict(layer)
+    return fig
+
+
+def _tint(color, amount):
+    from matplotlib.colors import to_rgb
+
+    rgb = np.array(to_rgb(color))
+    return tuple(rgb + (1 - rgb) * amount)
