@@ -181,6 +181,8 @@ class Explorer:
 
     #: Nominal resolution of the static PNG in the book (rendered at twice this: 2x density).
     STATIC_DPI = 100
+    #: Backgrounds kept for layouts seen before (about 1 MB each at the default size).
+    MAX_BACKGROUNDS = 8
 
     def __init__(self, figure, controls: Mapping[str, widgets.ValueWidget], update: Callable, *, dpi: float = 80,
                  blit: bool = False):
@@ -189,6 +191,7 @@ class Explorer:
         self.blit = bool(blit)
         self._background = None
         self._background_key = None
+        self._backgrounds = {}                  # layout key -> (background, legends), most recent last
         self.controls = dict(controls)
         self._update = update
         self.dpi = dpi
@@ -246,7 +249,13 @@ class Explorer:
             fig.set_dpi(self.dpi)
         key = self._layout_key()
         renderer = canvas.get_renderer()
-        if self._background is None or key != self._background_key:
+        if key != self._background_key and key in self._backgrounds:
+            # a layout seen before (a slider moved back): its background is reused
+            self._background, self._legends = self._backgrounds.pop(key)
+            self._backgrounds[key] = (self._background, self._legends)
+            self._background_key = key
+            canvas.restore_region(self._background)
+        elif self._background is None or key != self._background_key:
             canvas.draw()                       # everything except the animated artists
             self._background = canvas.copy_from_bbox(fig.bbox)
             self._background_key = key
@@ -261,6 +270,9 @@ class Explorer:
                         and frame.get_facecolor()[3] == 1.0
                     box = legend.get_window_extent(renderer).expanded(1.0, 1.0).padded(1.5)
                     self._legends.append((ax, legend, opaque, box))
+            self._backgrounds[key] = (self._background, self._legends)
+            while len(self._backgrounds) > self.MAX_BACKGROUNDS:
+                self._backgrounds.pop(next(iter(self._backgrounds)))
         else:
             canvas.restore_region(self._background)
         for ax in fig.axes:

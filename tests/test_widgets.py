@@ -164,3 +164,16 @@ def test_explorers_in_the_book_style_warn_about_nothing():
         for name in ("explore_spherical_pendulum", "explore_double_pendulum"):
             ex = getattr(widgets, name)(t_max=2.0)
             assert ex.message.value == ""
+
+
+def test_a_slider_moved_back_reuses_the_cached_background():
+    ex = widgets.explore_action()
+    mode = ex.controls["mode"]
+    keys = []
+    for m in (2, 3, 2, 3):                           # each mode has its own scale of S
+        mode.value = m
+        keys.append(ex._background_key)
+        live, full = _pixels(ex.image.value), _pixels(render_png(ex.figure, ex.dpi))
+        assert np.mean(np.abs(live - full)) < 0.5
+    assert keys[0] == keys[2] and keys[1] == keys[3] and keys[0] != keys[1]
+    assert len(ex._backgrounds) <= ex.MAX_BACKGROUNDS
