@@ -16,6 +16,8 @@ from .chaos import (ensemble_lyapunov, ensemble_poincare_section, ensemble_traje
                     largest_lyapunov, lyapunov_history, poincare_section, separation)
 from .integrate import IntegrationError, Trajectory, simulate
 from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrange
+from .hamiltonian import HamiltonianSystem, NumericHamiltonianSystem, legendre_transform, poisson_bracket
+from .small_oscillations import NormalModes, normal_modes
 from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
                              driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
                              polar_to_cartesian)
@@ -47,6 +49,12 @@ __all__ = [
     "NumericLagrangianSystem",
     "Trajectory",
     "euler_lagrange",
+    "HamiltonianSystem",
+    "NumericHamiltonianSystem",
+    "legendre_transform",
+    "poisson_bracket",
+    "NormalModes",
+    "normal_modes",
     "CoordinateComparison",
     "central_force_in_two_coordinates",
     "central_force_lagrangian",

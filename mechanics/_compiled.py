@@ -37,7 +37,9 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
+import threading
 import time
 from typing import Callable, Sequence
 
@@ -47,6 +49,8 @@ from scipy.integrate._ivp import dop853_coefficients as _dc
 __all__ = [
     "NUMBA_AVAILABLE",
     "CompiledRHS",
+    "background_compile_enabled",
+    "plain_function",
     "RHS_SIGNATURE",
     "compile_rhs",
     "dop853",
@@ -73,6 +77,18 @@ def numba_enabled() -> bool:
     return NUMBA_AVAILABLE and os.environ.get("MECHANICS_DISABLE_NUMBA", "0").strip() not in ("1", "true", "yes")
 
 
+def background_compile_enabled() -> bool:
+    """True if a right-hand side may be compiled in a background thread.
+
+    Needs numba (so never under Pyodide or with ``MECHANICS_DISABLE_NUMBA=1``, where everything
+    runs on the plain path and no thread is started), a platform with threads, and
+    ``MECHANICS_BACKGROUND_COMPILE`` not set to ``0``. No thread is started at import: the
+    first background build starts after the first result of a new system has been returned.
+    """
+    return (numba_enabled() and sys.platform != "emscripten"
+            and os.environ.get("MECHANICS_BACKGROUND_COMPILE", "1").strip().lower() not in ("0", "false", "no"))
+
+
 if NUMBA_AVAILABLE:
     RHS_SIGNATURE = _nbt.void(_nbt.float64, _nbt.float64[::1], _nbt.float64[::1], _nbt.float64[::1])
     _RHS_TYPE = _nbt.FunctionType(RHS_SIGNATURE)
@@ -92,15 +108,21 @@ COMPILE_TIMES: dict = {}
 def _lazy_kernel(py_func, signature_factory, **options):
     """Compile ``py_func`` on first use (numba, cached on disk) or return it as is."""
     state = {}
+    lock = threading.Lock()  # a background build and the main thread must not compile it twice
 
     def get():
         if not numba_enabled():
             return py_func
         if "k" not in state:
-            t0 = time.perf_counter()
-            state["k"] = _nb.njit(signature_factory(), cache=True, error_model="numpy", **options)(py_func)
-            COMPILE_TIMES[py_func.__name__] = time.perf_counter() - t0
+            with lock:
+                if "k" not in state:
+                    t0 = time.perf_counter()
+                    state["k"] = _nb.njit(signature_factory(), cache=True, error_model="numpy",
+                                          **options)(py_func)
+                    COMPILE_TIMES[py_func.__name__] = time.perf_counter() - t0
         return state["k"]
+
+    get.ready = lambda: "k" in state or not numba_enabled()
 
     return get
 
@@ -569,6 +591,54 @@ def _solve_small(A, b):
         b[k] = s / A[k, k]
 
 
+def _solve_small_checked(A, b):
+    """Plain-Python :func:`_solve_small` that raises ``ZeroDivisionError`` at a zero pivot.
+
+    Used by generated code on the plain path (Python floats raise where numpy scalars would
+    give ``inf``), so that a singular mass matrix is reported instead of integrated.
+    """
+    n = len(b)
+    for k in range(n):
+        p = k
+        big = abs(A[k][k])
+        for i in range(k + 1, n):
+            if abs(A[i][k]) > big:
+                big = abs(A[i][k])
+                p = i
+        if big == 0.0:
+            raise ZeroDivisionError("singular matrix")
+        if p != k:
+            A[k], A[p] = A[p], A[k]
+            b[k], b[p] = b[p], b[k]
+        piv = A[k][k]
+        for i in range(k + 1, n):
+            m = A[i][k] / piv
+            for j in range(k, n):
+                A[i][j] -= m * A[k][j]
+            b[i] -= m * b[k]
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= A[k][j] * b[j]
+        b[k] = s / A[k][k]
+
+
+def plain_function(name: str, source: str):
+    """Execute generated ``source`` as plain Python and return the function ``name``.
+
+    For the plain path (the first calls of a new system, or no numba): the arrays of the
+    source are replaced by lists of Python floats, which are faster than numpy scalars in
+    scalar code, and a singular linear solve raises ``ZeroDivisionError``.
+    """
+    source = source.replace("np.empty((", "_empty2((").replace("np.empty(", "_empty1(")
+    source = re.sub(r"_A\[(\d+), (\d+)\]", r"_A[\1][\2]", source)
+    namespace = {"math": math, "np": np, "_solve_small": _solve_small_checked,
+                 "_empty1": lambda n: [0.0] * n,
+                 "_empty2": lambda shape: [[0.0] * shape[1] for _ in range(shape[0])]}
+    exec(compile(source, f"<mechanics generated {name} (plain)>", "exec"), namespace)
+    return namespace[name]
+
+
 def _generated_dir():
     """Directory for generated source files (so numba can cache their machine code), or None."""
     base = os.environ.get("MECHANICS_CACHE_DIR")
@@ -644,10 +714,19 @@ def python_rhs(rhs: Callable) -> Callable:
     return f
 
 
+_BUILDS: list = []  # background builds, finished at exit (so that their disk cache gets written)
+
+
+@__import__("atexit").register
+def _finish_builds(timeout: float = 60.0):
+    for th in _BUILDS:
+        th.join(timeout)
+
+
 class CompiledRHS:
     """A right-hand side ``rhs(t, y) -> dy/dt`` that also carries compiled code.
 
-    Calling it runs the reference (numpy) implementation; :func:`mechanics.integrate.simulate`
+    Calling it runs the reference (plain) implementation; :func:`mechanics.integrate.simulate`
     looks for the attributes below and uses the compiled kernels when numba is on.
 
     Parameters
@@ -662,10 +741,19 @@ class CompiledRHS:
         ``to_canonical(t, y) -> z = (q, p)`` (numpy), ``g(t, z, out)`` writing
         ``(qdot, pdot)`` (compiled), ``n`` the number of coordinates; since
         ``g`` returns ``qdot`` first, the state ``(q, qdot)`` is recovered from ``z``.
+    params : array_like, optional
+        The parameter vector ``p`` passed to the compiled function.
+    background : bool, default False
+        Build the compiled code in the background: the first :func:`~mechanics.simulate` call
+        runs on the reference path (so the first result does not wait for numba), then a
+        daemon thread compiles; the second and later calls use the compiled code (waiting for
+        the build if it is still running, so which path a call takes depends only on how many
+        calls came before it, never on timing). Off when
+        :func:`background_compile_enabled` is false: then the first call compiles.
     """
 
     def __init__(self, reference: Callable, build: Callable, canonical: Callable | None = None,
-                 params=None):
+                 params=None, background: bool = False):
         self.reference = reference
         self.params = _p(params)
         self._build = build
@@ -674,26 +762,85 @@ class CompiledRHS:
         self._canon = None
         self._canon_mode = None
         self._failed = False
+        self._lock = threading.Lock()
+        self._thread = None
+        self.background = bool(background)
+        self.simulate_calls = 0
         self.build_time = None
 
     def __call__(self, t, y):
         return self.reference(t, y)
 
+    def _build_now(self):
+        with self._lock:
+            if self._compiled is None and not self._failed:
+                t0 = time.perf_counter()
+                try:
+                    self._compiled = self._build()
+                except Exception:  # unsupported expression: use the reference path
+                    self._failed = True
+                    return
+                self.build_time = time.perf_counter() - t0
+
     @property
     def compiled(self):
         """The function ``f(t, y, out, p)`` (call it with ``p = self.params``), compiled with numba;
-        ``None`` if numba is off or compiling failed."""
+        ``None`` if numba is off or compiling failed. Built on first access (this waits for a
+        background build that is running)."""
         if not numba_enabled() or self._failed:
             return None
         if self._compiled is None:
-            t0 = time.perf_counter()
-            try:
-                self._compiled = self._build()
-            except Exception:  # unsupported expression: use the reference path
-                self._failed = True
-                return None
-            self.build_time = time.perf_counter() - t0
+            self._build_now()
         return self._compiled
+
+    @property
+    def ready(self) -> bool:
+        """True if the compiled code is built (or will never be: numba off, or the build failed)."""
+        return self._compiled is not None or self._failed or not numba_enabled()
+
+    def for_simulate(self):
+        """The compiled function for one :func:`~mechanics.simulate` call, or ``None`` (reference path).
+
+        With ``background`` (and :func:`background_compile_enabled`) the first call gets
+        ``None``; :meth:`start_background_build` then starts the build after that call's result
+        is computed. Every later call gets the compiled function.
+        """
+        self.simulate_calls += 1
+        if not numba_enabled() or self._failed:
+            return None
+        if self._compiled is None and self.background and self.simulate_calls == 1 \
+                and background_compile_enabled():
+            return None
+        return self.compiled
+
+    def start_background_build(self):
+        """Start compiling in a daemon thread (no-op if built, running, or not enabled)."""
+        if self.ready or self._thread is not None or not background_compile_enabled():
+            return
+        kernels = (_dop853_kernel,)
+
+        def work():
+            try:
+                self._build_now()
+                for k in kernels:  # the integrator kernel: loaded from the disk cache or compiled
+                    k()
+            except Exception:  # pragma: no cover - a failed build leaves the reference path
+                pass
+
+        try:
+            self._thread = threading.Thread(target=work, name="mechanics-compile", daemon=True)
+            self._thread.start()
+            _BUILDS.append(self._thread)
+        except RuntimeError:  # pragma: no cover - no threads on this platform
+            self._thread = None
+            self.background = False
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait for a background build; return :attr:`ready`."""
+        th = self._thread
+        if th is not None:
+            th.join(timeout)
+        return self.ready
 
     @property
     def canonical(self):

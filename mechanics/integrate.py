@@ -159,7 +159,12 @@ def simulate(
     event functions, plain Python, are evaluated at every step, and their roots found by
     scipy's ``brentq`` on the step's dense output). Other methods use
     :func:`scipy.integrate.solve_ivp`. Set ``MECHANICS_DISABLE_NUMBA=1`` to force the
-    reference path; ``Trajectory.info["compiled"]`` says which path ran.
+    reference path; ``Trajectory.info["compiled"]`` says which path ran. A new
+    Lagrangian typed by the user (:meth:`LagrangianSystem.to_numeric
+    <mechanics.LagrangianSystem.to_numeric>` called from outside the package) answers its
+    first call on the reference path and is compiled in a background thread after it, so the
+    first result does not wait for numba; from the second call on the compiled kernel runs
+    (``MECHANICS_BACKGROUND_COMPILE=0`` compiles on the first call instead).
 
     Returns
     -------
@@ -187,7 +192,16 @@ def simulate(
         return _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step)
     if step is not None:
         raise ValueError("step applies only to the fixed-step method 'gauss-legendre'")
-    fast = _compiled_rhs(rhs) if method == "DOP853" else None
+    fast = _compiled_rhs(rhs, for_simulate=True) if method == "DOP853" else None
+    try:
+        return _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step, events, fast)
+    finally:
+        start = getattr(rhs, "start_background_build", None)
+        if fast is None and start is not None and method == "DOP853":
+            start()  # after the first result: compile for the next calls
+
+
+def _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step, events, fast):
     if fast is not None:
         if rtol < 100 * _EPS:  # as scipy's validate_tol (which warns)
             rtol = 100 * _EPS
@@ -236,11 +250,18 @@ def _params(rhs):
     return np.empty(0) if p is None else np.ascontiguousarray(p, dtype=float)
 
 
-def _compiled_rhs(rhs):
-    """The compiled ``f(t, y, out)`` carried by ``rhs`` (``rhs.compiled``), or ``None``."""
+def _compiled_rhs(rhs, for_simulate=False):
+    """The compiled ``f(t, y, out)`` carried by ``rhs`` (``rhs.compiled``), or ``None``.
+
+    With ``for_simulate``, a right-hand side that builds its code in the background
+    (:class:`mechanics._compiled.CompiledRHS` with ``background=True``) answers its first
+    call on the reference path (``None`` here) and starts compiling after it.
+    """
     if not _numba_enabled():
         return None
     try:
+        if for_simulate and hasattr(rhs, "for_simulate"):
+            return rhs.for_simulate()
         return getattr(rhs, "compiled", None)
     except Exception:  # a broken property must not break the reference path
         return None

@@ -6,6 +6,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+# The unit tests compare the compiled path with the reference path from the first call on: compile
+# on first use rather than in the background (tests/test_lagrangian.py tests the background build).
+os.environ.setdefault("MECHANICS_BACKGROUND_COMPILE", "0")
+
 try:
     from hypothesis import settings
 

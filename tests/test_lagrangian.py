@@ -494,3 +494,212 @@ def test_energy_function_is_defined_also_for_time_dependent_lagrangians():
     assert sp.simplify(driven.energy_function - expected) == 0
     free = LagrangianSystem(m * x.diff(t) ** 2 / 2 - m * w**2 * x**2 / 2, [x], t)
     assert free.energy is free.energy_function
+
+
+# =========================================================== constraints, dissipation, forces
+def cartesian_pendulum():
+    x, y = sp.Function("x")(t), sp.Function("y")(t)
+    L = m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2 - m * g * y
+    return x, y, LagrangianSystem(L, [x, y], t, constraints=[x ** 2 + y ** 2 - l ** 2])
+
+
+def pendulum_state(theta, omega, length):
+    """Cartesian state (x, y, x', y') of the bob at angle theta from the downward vertical."""
+    s, c = np.sin(theta), np.cos(theta)
+    return np.array([length * s, -length * c, length * c * omega, length * s * omega])
+
+
+def test_cartesian_pendulum_equations_and_multiplier_is_rod_tension():
+    x, y, S = cartesian_pendulum()
+    (lam,) = S.multipliers
+    assert lam == sp.Function("lambda_1")(t)
+    ex, ey, eg = (lhs(e) for e in S.equations)
+    assert sp.expand(ex - (m * x.diff(t, 2) - 2 * lam * x)) == 0
+    assert sp.expand(ey - (m * y.diff(t, 2) + m * g - 2 * lam * y)) == 0
+    assert sp.expand(eg - (x ** 2 + y ** 2 - l ** 2)) == 0
+    assert S.constraint_jacobian == sp.Matrix([[2 * x, 2 * y]])
+    # on the circle x = l sin(theta), y = -l cos(theta): the pull of the rod has magnitude
+    # -2 lambda l = m (g cos(theta) + l theta'^2), the tension
+    th, w = sp.symbols("theta omega")
+    on_circle = {x.diff(t): l * sp.cos(th) * w, y.diff(t): l * sp.sin(th) * w}
+    lam_expr = S.multiplier_expressions[lam].subs(on_circle).subs({x: l * sp.sin(th), y: -l * sp.cos(th)})
+    assert sp.simplify(-2 * lam_expr * l - m * (g * sp.cos(th) + l * w ** 2)) == 0
+    assert S.energy is not None and sp.expand(S.energy_rate) == 0
+
+
+def test_cartesian_pendulum_tension_and_residual_over_a_long_run():
+    x, y, S = cartesian_pendulum()
+    mv, gv, lv = 2.0, 9.81, 1.5
+    N = S.to_numeric({m: mv, g: gv, l: lv})
+    y0 = pendulum_state(2.5, 0.4, lv)  # large swing, close to the top
+    te = np.linspace(0.0, 2000.0, 20001)  # about 800 periods
+    traj = N.simulate(y0, (0.0, 2000.0), t_eval=te)
+    res, res_dot = N.constraint_residual(traj)
+    assert res.shape == (1, te.size) and np.abs(res).max() < 1e-8 and np.abs(res_dot).max() < 1e-8
+    X, Y, U, V = traj.y
+    theta = np.arctan2(X, -Y)
+    omega = (X * V - Y * U) / lv ** 2
+    Q = N.constraint_forces(traj)
+    assert Q.shape == (2, te.size)
+    tension = mv * (gv * np.cos(theta) + lv * omega ** 2)
+    np.testing.assert_allclose(np.hypot(Q[0], Q[1]), np.abs(tension), rtol=0, atol=1e-8)
+    # the force points along the rod, towards the pivot where the tension is positive
+    np.testing.assert_allclose(Q[0] * Y - Q[1] * X, 0.0, atol=1e-8)
+    assert np.all((Q[0] * X + Q[1] * Y)[tension > 1e-6] < 0)
+    np.testing.assert_allclose(N.multiplier_values(traj)[0], -tension / (2 * lv), rtol=0, atol=1e-8)
+    E = N.energy(traj.y)
+    assert np.ptp(E) < 2e-8 * abs(E[0])  # the constraint force does no work (integration drift only)
+    # the same motion as the pendulum in its angle (theta'' = -g/l sin theta)
+    th = sp.Function("theta")(t)
+    P = LagrangianSystem(m * l ** 2 * th.diff(t) ** 2 / 2 + m * g * l * sp.cos(th), [th], t)
+    ref = P.to_numeric({m: mv, g: gv, l: lv}).simulate([2.5, 0.4], (0.0, 20.0), t_eval=te[te <= 20])
+    np.testing.assert_allclose(theta[te <= 20], ref.y[0], atol=1e-7)
+
+
+def test_constrained_initial_state_must_lie_on_the_constraint():
+    x, y, S = cartesian_pendulum()
+    N = S.to_numeric({m: 1.0, g: 9.81, l: 1.0})
+    good = pendulum_state(0.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match=r"violates the constraints: residual g = \[0\.2"):
+        N.simulate(good * [1.1, 1.1, 1, 1], (0, 1))
+    bad_velocity = good + [0, 0, 0.3 * np.sin(0.5), -0.3 * np.cos(0.5)]  # radial velocity 0.3
+    with pytest.raises(ValueError, match=r"dg/dt = \[0\.6"):
+        N.simulate(bad_velocity, (0, 1))
+    fixed = N.consistent_state(good * [1.1, 1.1, 1.2, 0.9])
+    g_res, gd_res = N.constraint_residual(0.0, fixed)
+    assert abs(g_res[0]) < 1e-14 and abs(gd_res[0]) < 1e-14
+    N.simulate(fixed, (0.0, 1.0))
+
+
+def test_moving_constraint_energy_rate_and_bead_on_rotating_rod():
+    # a bead on a rod rotating at rate w in the plane (x, y): x sin(wt) - y cos(wt) = 0; along the
+    # rod r'' = w^2 r, so r = r0 cosh(w t); the rod does work: dh/dt = -lambda dg/dt != 0
+    w = sp.Symbol("w", positive=True)
+    x, y = sp.Function("x")(t), sp.Function("y")(t)
+    S = LagrangianSystem(m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2, [x, y], t,
+                         constraints=[sp.Eq(x * sp.sin(w * t), y * sp.cos(w * t))])
+    assert S.energy is not None
+    N = S.to_numeric({m: 1.0, w: 2.0})
+    te = np.linspace(0.0, 2.0, 201)
+    traj = N.simulate([0.5, 0.0, 0.0, 1.0], (0.0, 2.0), t_eval=te)  # r0 = 0.5, on the rod at t = 0
+    r = np.hypot(traj.y[0], traj.y[1])
+    np.testing.assert_allclose(r, 0.5 * np.cosh(2.0 * te), rtol=1e-8)
+    E = N.energy(traj.y)
+    np.testing.assert_allclose(np.gradient(E, te, edge_order=2)[5:-5], N.energy_rate(traj)[5:-5], rtol=1e-3)
+    assert N.energy_rate(traj)[-1] > 1.0
+
+
+def damped_oscillator(b_value=0.3):
+    b = sp.Symbol("b", positive=True)
+    x = sp.Function("x")(t)
+    S = LagrangianSystem(m * x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t, dissipation=b * x.diff(t) ** 2 / 2)
+    return x, b, S
+
+
+def test_damped_oscillator_equation_exact_solution_and_energy_rate():
+    x, b, S = damped_oscillator()
+    assert sp.expand(lhs(S.equations[0]) - (m * x.diff(t, 2) + b * x.diff(t) + k * x)) == 0
+    assert sp.expand(S.energy_rate + b * x.diff(t) ** 2) == 0  # = -2R
+    assert sp.expand(S.energy - (m * x.diff(t) ** 2 / 2 + k * x ** 2 / 2)) == 0
+    mv, kv, bv = 1.5, 6.0, 0.9
+    N = S.to_numeric({m: mv, k: kv, b: bv})
+    te = np.linspace(0.0, 30.0, 601)
+    traj = N.simulate([1.0, 0.0], (0.0, 30.0), t_eval=te)
+    gamma = bv / (2 * mv)
+    wd = np.sqrt(kv / mv - gamma ** 2)
+    exact = np.exp(-gamma * te) * (np.cos(wd * te) + gamma / wd * np.sin(wd * te))
+    np.testing.assert_allclose(traj.y[0], exact, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(N.energy_rate(traj), -bv * traj.y[1] ** 2, rtol=1e-12, atol=1e-14)
+    # the energy lost equals the work of friction, int 2R dt
+    from scipy.integrate import trapezoid
+    lost = N.energy([1.0, 0.0]) - N.energy(traj.y)[-1]
+    assert abs(lost - trapezoid(bv * traj.y[1] ** 2, te)) < 1e-3 * lost
+
+
+def test_driven_oscillator_against_exact_solution():
+    F0, W = sp.symbols("F0 Omega", positive=True)
+    x = sp.Function("x")(t)
+    S = LagrangianSystem(m * x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t, forces={x: F0 * sp.cos(W * t)})
+    assert sp.expand(lhs(S.equations[0]) - (m * x.diff(t, 2) + k * x - F0 * sp.cos(W * t))) == 0
+    assert S.energy is not None  # L does not depend on t: the energy function is still m x'^2/2 + k x^2/2
+    assert sp.expand(S.energy_rate - F0 * sp.cos(W * t) * x.diff(t)) == 0
+    assert S.parameters == {m, k, F0, W}
+    with pytest.raises(ValueError, match=r"parameters left without values: \['F0'\]"):
+        S.to_numeric({m: 1.0, k: 4.0, W: 1.0})
+    mv, kv, F, Wv, x0, v0 = 1.0, 4.0, 0.5, 1.3, 0.2, -0.1
+    N = S.to_numeric({m: mv, k: kv, F0: F, W: Wv})
+    te = np.linspace(0.0, 40.0, 801)
+    traj = N.simulate([x0, v0], (0.0, 40.0), t_eval=te)
+    w0 = np.sqrt(kv / mv)
+    A = F / (mv * (w0 ** 2 - Wv ** 2))
+    exact = (x0 - A) * np.cos(w0 * te) + v0 / w0 * np.sin(w0 * te) + A * np.cos(Wv * te)
+    np.testing.assert_allclose(traj.y[0], exact, rtol=0, atol=1e-9)
+    # forces keyed by the coordinate's name, and a force law that is not Rayleigh (dry friction)
+    mu = sp.Symbol("mu", positive=True)
+    S2 = LagrangianSystem(m * x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t,
+                          forces={"x": -mu * sp.tanh(50 * x.diff(t))})
+    assert sp.expand(lhs(S2.equations[0]) - (m * x.diff(t, 2) + k * x + mu * sp.tanh(50 * x.diff(t)))) == 0
+
+
+def test_bad_constraints_dissipation_and_forces():
+    x, y = sp.Function("x")(t), sp.Function("y")(t)
+    L = m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2
+    with pytest.raises(ValueError, match="does not involve the coordinates"):
+        LagrangianSystem(L, [x, y], t, constraints=[l - 1])
+    with pytest.raises(ValueError, match="depends on the velocities"):
+        LagrangianSystem(L, [x, y], t, constraints=[x.diff(t) - y])
+    with pytest.raises(ValueError, match="fewer constraints than coordinates"):
+        LagrangianSystem(L, [x, y], t, constraints=[x - 1, y - 2])
+    z = sp.Function("z")(t)
+    with pytest.raises(ValueError, match="not independent"):
+        LagrangianSystem(L + z.diff(t) ** 2, [x, y, z], t, constraints=[x - y, 2 * y - 2 * x])
+    with pytest.raises(ValueError, match="not among the coordinates"):
+        LagrangianSystem(L, [x, y], t, constraints=[x - z])
+    b = sp.Symbol("b", positive=True)
+    with pytest.raises(ValueError, match="dissipation function .* is negative"):
+        LagrangianSystem(L, [x, y], t, dissipation=-b * x.diff(t) ** 2)
+    with pytest.raises(ValueError, match="dissipation function .* is negative"):
+        LagrangianSystem(L, [x, y], t, dissipation=x.diff(t) * y.diff(t))  # indefinite
+    c = sp.Symbol("c")  # sign unknown: checked with the values
+    S = LagrangianSystem(L, [x, y], t, dissipation=c * x.diff(t) ** 2 / 2)
+    S.to_numeric({m: 1.0, c: 0.5})
+    with pytest.raises(ValueError, match=r"negative \(R = -"):
+        S.to_numeric({m: 1.0, c: -0.5})
+    with pytest.raises(ValueError, match="forces: 'w' is not one of the coordinates"):
+        LagrangianSystem(L, [x, y], t, forces={"w": 1})
+    with pytest.raises(ValueError, match="forces must be a mapping"):
+        LagrangianSystem(L, [x, y], t, forces=[1, 2])
+    with pytest.raises(ValueError, match="force on x"):
+        LagrangianSystem(L, [x, y], t, forces={x: x.diff(t, 2)})
+    with pytest.raises(ValueError, match="baumgarte"):
+        LagrangianSystem(L, [x, y], t, constraints=[x - y]).to_numeric({m: 1.0}, baumgarte=-1)
+
+
+def test_no_multipliers_without_constraints():
+    x, b, S = damped_oscillator()
+    N = S.to_numeric({m: 1.0, k: 1.0, b: 0.1})
+    assert S.multipliers == [] and S.multiplier_expressions == {}
+    with pytest.raises(ValueError, match="no constraints"):
+        N.multiplier_values(N.simulate([1.0, 0.0], (0, 1)))
+    assert N.rhs.canonical is None  # a dissipative flow has no canonical (symplectic) form
+
+
+# ================================================================ first result without waiting
+def test_first_simulate_of_a_new_system_runs_plain_then_compiled(monkeypatch):
+    from mechanics import _compiled
+
+    monkeypatch.setenv("MECHANICS_BACKGROUND_COMPILE", "1")
+    a = sp.Symbol("a", positive=True)
+    x = sp.Function("x")(t)
+    N = LagrangianSystem(x.diff(t) ** 2 / 2 - a * x ** 4 / 4 - x ** 2 / 7, [x], t).to_numeric({a: 0.3})
+    first = N.simulate([1.0, 0.0], (0.0, 5.0))
+    assert first.info["compiled"] is False
+    second = N.simulate([1.0, 0.0], (0.0, 5.0))  # waits for the background build if still running
+    assert second.info["compiled"] is _compiled.numba_enabled()
+    np.testing.assert_allclose(second.y[:, -1], first.y[:, -1], rtol=0, atol=1e-10)
+    # with numba disabled: no thread, everything on the plain path
+    monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")
+    N2 = LagrangianSystem(x.diff(t) ** 2 / 2 - a * x ** 4 / 4 - x ** 2 / 9, [x], t).to_numeric({a: 0.3})
+    for _ in range(2):
+        assert N2.simulate([1.0, 0.0], (0.0, 1.0)).info["compiled"] is False
+    assert N2.rhs._thread is None

@@ -1,0 +1,348 @@
+"""Hamiltonian mechanics: the Legendre transform, Hamilton's equations, Poisson brackets.
+
+:meth:`LagrangianSystem.hamiltonian <mechanics.LagrangianSystem.hamiltonian>` turns a
+Lagrangian into a :class:`HamiltonianSystem` by the Legendre transform
+
+.. math:: p_i = \\partial L/\\partial \\dot q_i, \\qquad H(q, p, t) = \\sum_i p_i \\dot q_i - L,
+
+with the velocities solved for from the momenta. For the Lagrangians of mechanics,
+``L = q'^T M q' / 2 + b . q' + L_0`` (quadratic in the velocities), this is
+``q' = M^{-1} (p - b)`` and ``H = (p - b)^T M^{-1} (p - b) / 2 - L_0`` (a numeric-free LU solve,
+no symbolic inverse). Hamilton's equations are
+
+.. math:: \\dot q_i = \\partial H/\\partial p_i, \\qquad \\dot p_i = -\\partial H/\\partial q_i .
+
+State convention of the numeric system: ``y = (q_1, ..., q_n, p_1, ..., p_n)`` (momenta, not
+velocities). In these variables the Gauss-Legendre method of :func:`mechanics.simulate`
+(``method="gauss-legendre"``) is symplectic: it preserves phase-space area (Liouville) and
+keeps the energy error bounded over very long runs.
+"""
+
+from __future__ import annotations
+
+import weakref
+from functools import cached_property
+from typing import Mapping, Sequence
+
+import numpy as np
+import sympy as sp
+
+from ._compiled import CompiledRHS, plain_function
+from .integrate import Trajectory, simulate as _simulate
+
+__all__ = ["HamiltonianSystem", "NumericHamiltonianSystem", "legendre_transform", "poisson_bracket"]
+
+
+def _symbol_list(name: str, values) -> list:
+    if isinstance(values, sp.Basic):
+        values = [values]
+    out = list(values)
+    if not out:
+        raise ValueError(f"{name} must name at least one symbol")
+    for s in out:
+        if not isinstance(s, sp.Symbol):
+            raise ValueError(f"{name} must be sympy Symbols (plain symbols, not functions of t), got {s!r}")
+    if len(set(out)) != len(out):
+        raise ValueError(f"{name} must be distinct")
+    return out
+
+
+def poisson_bracket(f, g, coordinates, momenta):
+    """The Poisson bracket ``{f, g} = sum_i (df/dq_i dg/dp_i - df/dp_i dg/dq_i)``.
+
+    Parameters
+    ----------
+    f, g : sympy expressions
+        Functions on phase space (of the ``coordinates``, ``momenta`` and anything else).
+    coordinates, momenta : sequences of sympy Symbols
+        Canonical pairs ``(q_i, p_i)``, in the same order.
+
+    Returns
+    -------
+    sympy expression
+        ``{f, g}`` (expanded, not simplified). ``{q_i, p_j} = delta_ij``; ``df/dt = {f, H}`` for a
+        function ``f`` without explicit time dependence; ``f`` is conserved iff ``{f, H} = 0``.
+    """
+    qs = _symbol_list("coordinates", coordinates)
+    ps = _symbol_list("momenta", momenta)
+    if len(qs) != len(ps):
+        raise ValueError(f"coordinates and momenta must pair up, got {len(qs)} coordinates and {len(ps)} momenta")
+    if set(qs) & set(ps):
+        raise ValueError("a symbol cannot be both a coordinate and a momentum")
+    f, g = sp.sympify(f), sp.sympify(g)
+    return sp.expand(sum(sp.diff(f, q) * sp.diff(g, p) - sp.diff(f, p) * sp.diff(g, q) for q, p in zip(qs, ps)))
+
+
+class HamiltonianSystem:
+    """Hamilton's equations of a Hamiltonian ``H(q, p, t)``, and their numeric form.
+
+    Parameters
+    ----------
+    H : sympy expression
+        The Hamiltonian, in the ``coordinates``, ``momenta``, optionally ``t``, and parameters.
+    coordinates, momenta : sequences of sympy Symbols
+        Canonical pairs ``(q_i, p_i)`` in the same order.
+    t : sympy.Symbol, optional
+        The time symbol (needed only if ``H`` depends on time; ``Symbol('t')`` otherwise).
+
+    Attributes
+    ----------
+    H, coordinates, momenta, t
+
+    Raises
+    ------
+    ValueError
+        If the coordinates or momenta are not distinct plain symbols, or do not pair up.
+    """
+
+    def __init__(self, H, coordinates, momenta, t=None):
+        self.coordinates = _symbol_list("coordinates", coordinates)
+        self.momenta = _symbol_list("momenta", momenta)
+        if len(self.coordinates) != len(self.momenta):
+            raise ValueError(f"coordinates and momenta must pair up, got {len(self.coordinates)} coordinates "
+                             f"and {len(self.momenta)} momenta")
+        if set(self.coordinates) & set(self.momenta):
+            raise ValueError("a symbol cannot be both a coordinate and a momentum")
+        if t is not None and not isinstance(t, sp.Symbol):
+            raise ValueError(f"t must be a sympy Symbol or None, got {t!r}")
+        self.t = t if t is not None else sp.Symbol("t")
+        try:
+            H = sp.sympify(H)
+        except (sp.SympifyError, TypeError) as exc:
+            raise ValueError(f"H must be a sympy expression, got {H!r}") from exc
+        if not isinstance(H, sp.Expr) or H.atoms(sp.Derivative) or H.atoms(sp.core.function.AppliedUndef):
+            raise ValueError(f"H must be a sympy expression in plain symbols (no functions of t), got {H!r}")
+        self.H = H
+
+    @property
+    def n(self) -> int:
+        """Number of degrees of freedom (the state has ``2 n`` entries)."""
+        return len(self.coordinates)
+
+    @cached_property
+    def rates(self) -> tuple:
+        """``(dH/dp_1, ..., dH/dp_n, -dH/dq_1, ..., -dH/dq_n)``: the right-hand sides of Hamilton's equations."""
+        return tuple([sp.diff(self.H, p) for p in self.momenta] + [-sp.diff(self.H, q) for q in self.coordinates])
+
+    @cached_property
+    def equations(self) -> list:
+        """Hamilton's equations ``Eq(q_i', dH/dp_i)``, then ``Eq(p_i', -dH/dq_i)``, with ``q_i(t), p_i(t)``."""
+        funcs = {s: sp.Function(s.name)(self.t) for s in self.coordinates + self.momenta}
+        lhs = [funcs[s].diff(self.t) for s in self.coordinates + self.momenta]
+        return [sp.Eq(a, r.xreplace(funcs)) for a, r in zip(lhs, self.rates)]
+
+    @cached_property
+    def cyclic_coordinates(self) -> list:
+        """Coordinates absent from ``H`` (``dH/dq = 0``); their momenta are conserved."""
+        return [q for q in self.coordinates if sp.expand(sp.diff(self.H, q)) == 0]
+
+    @property
+    def conserved_momenta(self) -> list:
+        """The momenta of the :attr:`cyclic_coordinates`."""
+        return [p for q, p in zip(self.coordinates, self.momenta) if q in self.cyclic_coordinates]
+
+    @property
+    def parameters(self) -> set:
+        """Free symbols of ``H`` other than the canonical variables and ``t``."""
+        return self.H.free_symbols - set(self.coordinates) - set(self.momenta) - {self.t}
+
+    def bracket(self, f, g=None):
+        """``{f, g}`` in this system's canonical variables; ``{f, H}`` (the rate of ``f``) if ``g`` is omitted."""
+        return poisson_bracket(f, self.H if g is None else g, self.coordinates, self.momenta)
+
+    def to_numeric(self, parameter_values: Mapping | None = None) -> "NumericHamiltonianSystem":
+        """Compile Hamilton's equations to numeric ``rhs``, ``energy`` and ``simulate``.
+
+        Raises
+        ------
+        ValueError
+            If a parameter has no value, a value is not finite, or a key is unknown.
+        """
+        from .lagrangian import _called_from_package
+        return NumericHamiltonianSystem(self, parameter_values or {}, _background=not _called_from_package())
+
+    def __repr__(self) -> str:
+        return f"HamiltonianSystem(coordinates={self.coordinates}, momenta={self.momenta})"
+
+
+class NumericHamiltonianSystem:
+    """Numeric form of a :class:`HamiltonianSystem`; state ``y = (q_1..q_n, p_1..p_n)``.
+
+    ``rhs`` carries compiled code (numba, built in the background after the first result, as
+    for Lagrangian systems); ``simulate(..., method="gauss-legendre")`` is symplectic.
+    """
+
+    def __init__(self, system: HamiltonianSystem, parameter_values: Mapping, *, _background: bool = False):
+        from .lagrangian import _match_parameters
+        self.system = system
+        self.n = n = system.n
+        subs = _match_parameters(system.parameters, parameter_values)
+        self.parameter_values = {str(k): v for k, v in subs.items()}
+        code = _hamiltonian_code(system)
+        self._code = code
+        self._params = np.array([subs[s] for s in code.params], dtype=float)
+        self._plist = list(map(float, self._params))
+        self._rhs = CompiledRHS(self._rhs_reference, code.compiled_rhs, params=self._params, background=_background)
+
+    def _rhs_reference(self, t, y):
+        y = np.asarray(y, dtype=float)
+        if y.shape != (2 * self.n,):
+            raise ValueError(f"y must have shape ({2 * self.n},) = (q_1..q_n, p_1..p_n), got {y.shape}")
+        out = [0.0] * (2 * self.n)
+        try:
+            self._code.plain()(float(t), y.tolist(), out, self._plist)
+        except (ZeroDivisionError, OverflowError, ValueError):
+            out = [np.nan] * (2 * self.n)
+        return np.array(out)
+
+    @property
+    def rhs(self) -> CompiledRHS:
+        """``rhs(t, y) -> (dH/dp, -dH/dq)`` for ``y = (q, p)`` (carries compiled code)."""
+        return self._rhs
+
+    def energy(self, y, t: float = 0.0):
+        """``H`` at one state ``(2n,)`` or many ``(2n, N)`` (at time ``t``)."""
+        y = np.asarray(y, dtype=float)
+        n = self.n
+        if y.ndim == 0 or y.ndim > 2 or y.shape[0] != 2 * n:
+            raise ValueError(f"y must have shape ({2 * n},) or ({2 * n}, N) = (q_1..q_n, p_1..p_n), got {y.shape}")
+        val = self._code.h(t, y[:n], y[n:], tuple(self._params))
+        return np.broadcast_to(np.asarray(val, dtype=float), y.shape[1:]).copy() if y.ndim > 1 else float(val)
+
+    def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
+        """Integrate Hamilton's equations from ``y0 = (q, p)`` with :func:`mechanics.simulate`."""
+        y0 = np.asarray(y0, dtype=float)
+        if y0.shape != (2 * self.n,):
+            raise ValueError(f"y0 must have shape ({2 * self.n},) = (q_1..q_n, p_1..p_n), got {y0.shape}")
+        return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
+
+    def __repr__(self) -> str:
+        return f"NumericHamiltonianSystem(n={self.n}, parameters={self.parameter_values})"
+
+
+_CODE = weakref.WeakKeyDictionary()
+
+
+def _hamiltonian_code(system: HamiltonianSystem) -> "_HamiltonianCode":
+    code = _CODE.get(system)
+    if code is None:
+        code = _CODE[system] = _HamiltonianCode(system)
+    return code
+
+
+class _HamiltonianCode:
+    """Generated source of Hamilton's equations (plain Python and numba), and ``H`` (numpy)."""
+
+    def __init__(self, system: HamiltonianSystem):
+        n = system.n
+        self.n = n
+        self.params = sorted(system.parameters, key=lambda s: (str(s), sp.srepr(s)))
+        self._k = [sp.Symbol(f"_k{i}") for i in range(len(self.params))]
+        self._zq = [sp.Symbol(f"_z{i}") for i in range(n)]
+        self._zp = [sp.Symbol(f"_z{n + i}") for i in range(n)]
+        ts = sp.Symbol("_t")
+        self._subs = {**dict(zip(self.params, self._k)), **dict(zip(system.coordinates, self._zq)),
+                      **dict(zip(system.momenta, self._zp)), system.t: ts}
+        from ._compiled import cse_lines, function_source
+        targets = {f"out[{i}]": r.xreplace(self._subs) for i, r in enumerate(system.rates)}
+        body = ["_t = t"] + [f"{k} = p[{i}]" for i, k in enumerate(self._k)]
+        body += [f"_z{i} = y[{i}]" for i in range(2 * n)]
+        self.source = function_source("_hamiltonian_rhs", "t, y, out, p", body + cse_lines(targets))
+        self.h = sp.lambdify((system.t, system.coordinates, system.momenta, self.params), system.H,
+                             modules="numpy", cse=True)
+        self._plain = None
+        self._compiled = None
+
+    def plain(self):
+        if self._plain is None:
+            self._plain = plain_function("_hamiltonian_rhs", self.source)
+        return self._plain
+
+    def compiled_rhs(self):
+        if self._compiled is None:
+            from ._compiled import compile_rhs
+            self._compiled = compile_rhs("_hamiltonian_rhs", self.source, lambda: self.source)
+        return self._compiled
+
+
+def _momentum_symbols(system, names=None) -> list:
+    taken = {str(s) for s in system.parameters} | {str(system.t)}
+    out = []
+    for i, q in enumerate(system.coordinates):
+        name = names[i] if names is not None else f"p_{q.func.__name__}"
+        while name in taken:
+            name += "_"
+        taken.add(name)
+        out.append(sp.Symbol(name, real=True))
+    return out
+
+
+def legendre_transform(system, momenta=None, *, simplify: bool = False) -> HamiltonianSystem:
+    """The :class:`HamiltonianSystem` of a :class:`~mechanics.LagrangianSystem`.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        Without constraints, dissipation or forces (their Hamiltonian would not describe them).
+    momenta : sequence of str, optional
+        Names of the momenta; default ``p_<coordinate name>`` (``p_theta``).
+    simplify : bool, default False
+        Apply ``sympy.simplify`` to ``H`` (slow for big systems; useful for display).
+
+    Returns
+    -------
+    HamiltonianSystem
+        With ``coordinates`` the plain symbols named after the coordinates (``theta`` for
+        ``theta(t)``) and ``momenta`` ``p_i = dL/dq'_i``.
+
+    Raises
+    ------
+    ValueError
+        If the mass matrix ``d^2L/dq'dq'`` is singular (the momenta do not determine the
+        velocities), the velocities cannot be solved for, or the system has constraints,
+        dissipation or forces.
+    """
+    if system.constraints or system.dissipation != 0 or system.forces:
+        raise ValueError("the Legendre transform applies to a Lagrangian alone: eliminate the constraints "
+                         "(choose coordinates that satisfy them) and leave out dissipation and forces")
+    n = len(system.coordinates)
+    if momenta is not None:
+        momenta = [str(p) for p in momenta]
+        if len(momenta) != n:
+            raise ValueError(f"momenta must name {n} momenta, got {len(momenta)}")
+    P = _momentum_symbols(system, momenta)
+    taken = {str(s) for s in system.parameters} | {str(p) for p in P}
+    Qs = []
+    for q in system.coordinates:
+        name = q.func.__name__
+        while name in taken:
+            name += "_"
+        taken.add(name)
+        Qs.append(sp.Symbol(name, real=True))
+    q_sym, u_sym = system._q, system._u
+    L = system._L_sym
+    M = system._mass_sym
+    zero_u = {u: 0 for u in u_sym}
+    if not (M.free_symbols & set(u_sym)):
+        if sp.expand(M.det(method="berkowitz")) == 0:
+            raise ValueError("singular mass matrix d^2L/dq'_i dq'_j: the momenta do not determine the "
+                             "velocities, so there is no Legendre transform")
+        b = sp.Matrix([d.xreplace(zero_u) for d in system._dLdu])
+        L0 = L.xreplace(zero_u)
+        pb = sp.Matrix(P) - b
+        if n <= 3:  # one fraction over the expanded determinant (cancels for the systems of mechanics)
+            det = sp.expand(M.det(method="berkowitz"))
+            H = sp.expand((pb.T * M.adjugate() * pb)[0, 0]) / (2 * det) - L0
+        else:
+            H = (pb.T * M.LUsolve(pb))[0, 0] / 2 - L0
+    else:
+        eqs = [sp.Eq(p, d) for p, d in zip(P, system._dLdu)]
+        sols = sp.solve(eqs, list(u_sym), dict=True)
+        if len(sols) != 1:
+            raise ValueError("cannot solve p = dL/dq' for the velocities uniquely "
+                             f"({len(sols)} solutions); the Legendre transform is not defined")
+        u = sp.Matrix([sols[0][v] for v in u_sym])
+        H = sum(p * v for p, v in zip(P, u)) - L.xreplace(dict(zip(u_sym, u)))
+    H = H.xreplace(dict(zip(q_sym, Qs)))
+    H = sp.simplify(H) if simplify else sp.expand(H)
+    return HamiltonianSystem(H, Qs, P, t=system.t)
