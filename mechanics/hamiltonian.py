@@ -30,7 +30,8 @@ import sympy as sp
 from ._compiled import CompiledRHS, plain_function
 from .integrate import Trajectory, simulate as _simulate
 
-__all__ = ["HamiltonianSystem", "NumericHamiltonianSystem", "legendre_transform", "poisson_bracket"]
+__all__ = ["HamiltonianSystem", "NumericHamiltonianSystem", "legendre_transform", "pendulum_period", "poisson_bracket",
+           "polygon_area"]
 
 
 def _symbol_list(name: str, values) -> list:
@@ -346,3 +347,37 @@ def legendre_transform(system, momenta=None, *, simplify: bool = False) -> Hamil
     H = H.xreplace(dict(zip(q_sym, Qs)))
     H = sp.simplify(H) if simplify else sp.expand(H)
     return HamiltonianSystem(H, Qs, P, t=system.t)
+
+
+# ------------------------------------------------------------------------ phase-space tools
+def polygon_area(q, p) -> float:
+    """Area enclosed by the closed polygon with vertices ``(q_k, p_k)`` (shoelace formula).
+
+    Positive for counter-clockwise vertices. For the boundary of a cloud of initial conditions
+    carried by a flow it measures the phase-space area of the cloud (Liouville's theorem: kept
+    by every Hamiltonian flow); the boundary must be sampled finely enough to follow its
+    stretching.
+    """
+    q = np.asarray(q, dtype=float)
+    p = np.asarray(p, dtype=float)
+    if q.shape != p.shape or q.ndim != 1 or q.size < 3:
+        raise ValueError(f"q and p must be 1-D arrays of the same length >= 3, got shapes {q.shape}, {p.shape}")
+    return float(0.5 * (np.dot(q, np.roll(p, -1)) - np.dot(p, np.roll(q, -1))))
+
+
+def pendulum_period(amplitude, g: float = 9.81, l: float = 1.0):
+    """Exact period of the plane pendulum from the energy integral, in s.
+
+    ``T = 4 sqrt(l/g) K(k)`` with ``k = sin(theta_0/2)`` and ``K(k) = int_0^{pi/2} dphi /
+    sqrt(1 - k^2 sin^2 phi)`` the complete elliptic integral of the first kind (scipy's
+    ``ellipk`` takes ``m = k^2``). ``amplitude`` ``theta_0`` in rad, ``0 <= theta_0 < pi``
+    (array_like); the period grows without bound as ``theta_0 -> pi`` (the separatrix).
+    """
+    from scipy.special import ellipk
+
+    from ._validation import positive
+    a = np.asarray(amplitude, dtype=float)
+    if not np.all(np.isfinite(a)) or np.any(a < 0) or np.any(a >= np.pi):
+        raise ValueError(f"amplitude must lie in [0, pi) rad, got {amplitude!r}")
+    T = 4 * np.sqrt(positive("l", l) / positive("g", g)) * ellipk(np.sin(a / 2) ** 2)
+    return float(T) if T.ndim == 0 else T

@@ -165,3 +165,26 @@ def test_direct_hamiltonian_system_and_bad_input():
     y = sp.Function("y")(t)
     with pytest.raises(ValueError, match="singular"):
         LagrangianSystem((x.diff(t) + y.diff(t)) ** 2 / 2 - x ** 2, [x, y], t).hamiltonian()
+
+
+def test_pendulum_period_from_the_energy_integral_and_polygon_area():
+    from mechanics.hamiltonian import pendulum_period, polygon_area
+
+    assert abs(pendulum_period(1e-8, g=9.81, l=2.0) - 2 * np.pi * np.sqrt(2.0 / 9.81)) < 1e-12
+    # against the simulated half period: theta' changes sign where theta is largest
+    th, S = pendulum()
+    N = S.hamiltonian().to_numeric({m: 1.0, g: 9.81, l: 1.0})
+    for a in (0.5, 2.0, 3.0):
+        def turn(t_, y):
+            return y[1]
+        turn.direction = 1  # p goes from negative to positive at theta = -a
+        traj = N.simulate([a, 0.0], (0.0, 30.0), events=turn)
+        np.testing.assert_allclose(traj.info["t_events"][0][0], pendulum_period(a) / 2, rtol=1e-9)
+    assert pendulum_period(3.14159) > 6 * pendulum_period(0.0)
+    with pytest.raises(ValueError, match="amplitude"):
+        pendulum_period(np.pi)
+    s = np.linspace(0, 2 * np.pi, 2001)[:-1]
+    assert abs(polygon_area(2 * np.cos(s), 0.5 * np.sin(s)) - np.pi) < 1e-5
+    assert polygon_area([0, 1, 1, 0], [0, 0, 1, 1]) == 1.0 and polygon_area([0, 0, 1, 1], [0, 1, 1, 0]) == -1.0
+    with pytest.raises(ValueError, match="same length"):
+        polygon_area([0, 1], [0, 1])
