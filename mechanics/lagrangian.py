@@ -260,7 +260,8 @@ class LagrangianSystem:
         m = G.shape[0]
         ranks = []
         for _ in range(3):
-            Gn = np.asarray(f(*rng.uniform(0.3, 1.7, size=len(free))), dtype=float)
+            with np.errstate(all="ignore"):
+                Gn = np.asarray(f(*rng.uniform(0.3, 1.7, size=len(free))), dtype=float)
             if np.all(np.isfinite(Gn)):
                 ranks.append(np.linalg.matrix_rank(Gn, tol=1e-10 * max(1.0, np.abs(Gn).max())))
         if ranks and max(ranks) < m:
@@ -389,7 +390,8 @@ class LagrangianSystem:
         ranks = []
         for _ in range(3):
             vals = rng.uniform(0.3, 1.7, size=len(free))
-            Mn = np.asarray(f(*vals) if f else M, dtype=complex)
+            with np.errstate(all="ignore"):
+                Mn = np.asarray(f(*vals) if f else M, dtype=complex)
             if not np.all(np.isfinite(Mn)):
                 continue
             ranks.append(np.linalg.matrix_rank(Mn, tol=1e-10 * max(1.0, np.abs(Mn).max())))

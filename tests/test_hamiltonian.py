@@ -188,3 +188,15 @@ def test_pendulum_period_from_the_energy_integral_and_polygon_area():
     assert polygon_area([0, 1, 1, 0], [0, 0, 1, 1]) == 1.0 and polygon_area([0, 0, 1, 1], [0, 1, 1, 0]) == -1.0
     with pytest.raises(ValueError, match="same length"):
         polygon_area([0, 1], [0, 1])
+
+
+def test_legendre_transform_of_a_lagrangian_not_quadratic_in_the_velocity():
+    # the free relativistic particle: L = -m c^2 sqrt(1 - v^2/c^2) gives H = sqrt(p^2 c^2 + m^2 c^4)
+    c = sp.Symbol("c", positive=True)
+    x = sp.Function("x")(t)
+    Hs = LagrangianSystem(-m * c ** 2 * sp.sqrt(1 - x.diff(t) ** 2 / c ** 2), [x], t).hamiltonian()
+    (p,) = Hs.momenta
+    H_num = sp.lambdify((p, m, c), Hs.H)
+    for pv in (-3.0, 0.1, 2.5):
+        assert abs(H_num(pv, 1.3, 2.0) - np.sqrt(pv ** 2 * 4.0 + 1.3 ** 2 * 16.0)) < 1e-12
+    assert Hs.cyclic_coordinates == Hs.coordinates
