@@ -318,11 +318,7 @@ class LagrangianSystem:
     @cached_property
     def _mass_sym(self) -> sp.Matrix:
         dLdu, u, n = self._dLdu, self._u, len(self._u)
-        M = sp.zeros(n, n)
-        for i in range(n):
-            for j in range(i, n):
-                M[i, j] = M[j, i] = sp.diff(dLdu[i], u[j])
-        return M
+        return sp.Matrix(n, n, lambda i, j: sp.diff(dLdu[i], u[j]))
 
     @cached_property
     def _conservative_force_sym(self) -> sp.Matrix:
@@ -656,6 +652,7 @@ class NumericLagrangianSystem:
         if self.m:
             self._params_exact[-1] = 0.0  # multipliers without the stabilisation terms
         self._plist = list(map(float, self._params))
+        self._numpy_reference = not _background
         pv = tuple(self._params)
         self._rhs = CompiledRHS(self._rhs_reference, code.compiled_rhs,
                                 (lambda: code.canonical(pv)) if code.canonical_possible else None,
@@ -678,9 +675,24 @@ class NumericLagrangianSystem:
         return y
 
     def _solve(self, t, y, exact=False) -> list:
-        """``(q'', lambda)`` at one state (plain generated code; ValueError at a singular matrix)."""
-        out = [0.0] * (self.n + self.m)
+        """``(q'', lambda)`` at one state (ValueError at a singular matrix).
+
+        Systems of the package: numpy (``lambdify`` of ``M`` and ``F``, ``numpy.linalg.solve``),
+        the arithmetic the book's stored numbers were computed with. Systems defined by the
+        user: the plain-Python form of the generated source (one CSE shared with the compiled
+        code, so the first result does not pay for a second one).
+        """
         p = self._plist if not exact else list(map(float, self._params_exact))
+        if self._numpy_reference:
+            N = self.n + self.m
+            A, b = self._code.MF(t, y[:self.n], y[self.n:], p)
+            A = np.asarray(A, dtype=float).reshape(N, N)
+            b = np.asarray(b, dtype=float).reshape(N)
+            try:
+                return list(np.linalg.solve(A, b))
+            except np.linalg.LinAlgError:
+                raise ValueError(f"coordinate singularity: the mass matrix is singular at q = {y[:self.n]}") from None
+        out = [0.0] * (self.n + self.m)
         try:
             self._code.plain_aux()(float(t), y.tolist(), out, p)
         except ZeroDivisionError:
@@ -933,6 +945,14 @@ class _NumericCode:
 
     def _kargs(self):
         return self._k + ([self._alpha] if self.m else [])
+
+    @cached_property
+    def MF(self):
+        """``MF(t, q, u, p) -> [A, b]`` (numpy), the (augmented) linear system ``A (q'', lambda) = b``."""
+        system = self.system
+        A, b = system._augmented_sym(self._alpha)
+        return sp.lambdify((system.t, system._q, system._u, self._kargs()),
+                           [A.xreplace(self._ksubs), b.xreplace(self._ksubs)], modules="numpy", cse=True)
 
     @cached_property
     def h(self):
