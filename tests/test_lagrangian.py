@@ -703,3 +703,14 @@ def test_first_simulate_of_a_new_system_runs_plain_then_compiled(monkeypatch):
     for _ in range(2):
         assert N2.simulate([1.0, 0.0], (0.0, 1.0)).info["compiled"] is False
     assert N2.rhs._thread is None
+
+
+def test_package_systems_compile_on_first_use_user_systems_in_the_background():
+    from mechanics.hamiltonian import HamiltonianSystem
+    from mechanics.pendulums import DoublePendulum, double_pendulum_lagrangian
+
+    assert DoublePendulum().rhs.background is False  # built inside the package: compiled from the first call
+    user = double_pendulum_lagrangian().to_numeric({"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": 9.81})
+    assert user.rhs.background is True
+    q, p = sp.symbols("q p")
+    assert HamiltonianSystem(p ** 2 / 2 + q ** 2 / 2, [q], [p]).to_numeric().rhs.background is True
