@@ -18,6 +18,8 @@ from .integrate import IntegrationError, Trajectory, simulate
 from .coordinates import (as_plain_symbols, chain_rule_residuals, covariance_residual, substitute_coordinates,
                           transformation_jacobian)
 from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrange
+from .hamiltonian import HamiltonianSystem, NumericHamiltonianSystem, legendre_transform, poisson_bracket
+from .small_oscillations import NormalModes, normal_modes
 from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
                              driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
                              polar_to_cartesian)
@@ -51,6 +53,12 @@ __all__ = [
     "NumericLagrangianSystem",
     "Trajectory",
     "euler_lagrange",
+    "HamiltonianSystem",
+    "NumericHamiltonianSystem",
+    "legendre_transform",
+    "poisson_bracket",
+    "NormalModes",
+    "normal_modes",
     "CoordinateComparison",
     "central_force_in_two_coordinates",
     "central_force_lagrangian",
