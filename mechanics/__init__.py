@@ -19,8 +19,9 @@ from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrang
 from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
                              driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
                              polar_to_cartesian)
-from .pendulums import (DoublePendulum, SphericalPendulum, double_pendulum_accelerations,
-                        double_pendulum_lagrangian, spherical_pendulum_lagrangian)
+from .pendulums import (DoublePendulum, DrivenDampedPendulum, SphericalPendulum, bifurcation_diagram,
+                        double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
+                        spherical_pendulum_lagrangian, stroboscopic_period)
 from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
                          euler_matrix, free_top_period, inertia_tensor, intermediate_axis_flip_period,
                          principal_axes, solid_torus_inertia, space_angular_velocity, thin_hoop_inertia)
@@ -30,7 +31,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DoublePendulum",
+    "DrivenDampedPendulum",
     "SphericalPendulum",
+    "bifurcation_diagram",
+    "doubling_threshold",
+    "stroboscopic_period",
     "double_pendulum_accelerations",
     "double_pendulum_lagrangian",
     "spherical_pendulum_lagrangian",

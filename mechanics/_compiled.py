@@ -822,3 +822,186 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "CompiledRHS":
         return _nb.njit(RHS_SIGNATURE, error_model="numpy")(stacked)
 
     return CompiledRHS(reference, build, params=getattr(rhs, "params", None))
+
+
+# ======================================================================= driven pendulum ==
+def _driven_pendulum_rhs_py(t, y, out, p):
+    """``phi'' = -2 beta phi' - omega0^2 sin(phi) + gamma omega0^2 cos(omega t)``; ``p = (omega0, beta, gamma, omega)``."""
+    w2 = p[0] * p[0]
+    out[0] = y[1]
+    out[1] = -2.0 * p[1] * y[1] - w2 * math.sin(y[0]) + p[2] * w2 * math.cos(p[3] * t)
+
+
+_driven_pendulum_rhs_kernel = _lazy_kernel(_driven_pendulum_rhs_py, lambda: RHS_SIGNATURE)
+
+
+def driven_pendulum_rhs():
+    """The driven damped pendulum's ``f(t, y, out, p)``, compiled (numba) or plain Python."""
+    return _driven_pendulum_rhs_kernel()
+
+
+def _driven_ensemble_py(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
+                        samples, lyap):
+    """Stroboscopic samples (and largest Lyapunov exponents) of many driven damped pendulums.
+
+    Orbit ``k`` has drive strength ``gammas[k]`` and starts at ``(phi0[k], v0[k])`` at ``t = 0``;
+    classical RK4 with ``steps`` equal steps per drive period ``T = 2 pi / omega`` (the drive's
+    cosine at the stage times is tabulated once: every period uses the same stage times).
+    ``samples[k, :, j]`` receives ``(phi, phi')`` at ``t_j = (n_transient + j) T``. With ``lyapunov``
+    the tangent vector is advanced by the RK4 of the variational equations and renormalised every
+    period; ``lyap[k]`` is ``sum log(growth) / (n_samples T)`` over the sampled periods (1/s).
+    Parallel over orbits with numba.
+    """
+    n = gammas.size
+    w2 = omega0 * omega0
+    period = 2.0 * math.pi / omega
+    h = period / steps
+    table = np.empty(2 * steps + 1)
+    for j in range(2 * steps + 1):
+        table[j] = math.cos(math.pi * j / steps)
+    n_periods = n_transient + n_samples
+    for k in _prange(n):
+        g = gammas[k] * w2
+        x = phi0[k]
+        v = v0[k]
+        dx = 0.7071067811865476
+        dv = 0.7071067811865476
+        total = 0.0
+        for m in range(n_periods):
+            if m >= n_transient:
+                samples[k, 0, m - n_transient] = x
+                samples[k, 1, m - n_transient] = v
+            if not lyapunov and m == n_periods - 1:
+                break
+            for s in range(steps):
+                ca = g * table[2 * s]
+                cb = g * table[2 * s + 1]
+                cc = g * table[2 * s + 2]
+                k1x = v
+                k1v = -2.0 * beta * v - w2 * math.sin(x) + ca
+                x2 = x + 0.5 * h * k1x
+                v2 = v + 0.5 * h * k1v
+                k2x = v2
+                k2v = -2.0 * beta * v2 - w2 * math.sin(x2) + cb
+                x3 = x + 0.5 * h * k2x
+                v3 = v + 0.5 * h * k2v
+                k3x = v3
+                k3v = -2.0 * beta * v3 - w2 * math.sin(x3) + cb
+                x4 = x + h * k3x
+                v4 = v + h * k3v
+                k4x = v4
+                k4v = -2.0 * beta * v4 - w2 * math.sin(x4) + cc
+                if lyapunov:
+                    l1x = dv
+                    l1v = -2.0 * beta * dv - w2 * math.cos(x) * dx
+                    e2x = dx + 0.5 * h * l1x
+                    e2v = dv + 0.5 * h * l1v
+                    l2x = e2v
+                    l2v = -2.0 * beta * e2v - w2 * math.cos(x2) * e2x
+                    e3x = dx + 0.5 * h * l2x
+                    e3v = dv + 0.5 * h * l2v
+                    l3x = e3v
+                    l3v = -2.0 * beta * e3v - w2 * math.cos(x3) * e3x
+                    e4x = dx + h * l3x
+                    e4v = dv + h * l3v
+                    l4x = e4v
+                    l4v = -2.0 * beta * e4v - w2 * math.cos(x4) * e4x
+                    dx = dx + h / 6.0 * (l1x + 2.0 * l2x + 2.0 * l3x + l4x)
+                    dv = dv + h / 6.0 * (l1v + 2.0 * l2v + 2.0 * l3v + l4v)
+                x = x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+                v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+            if lyapunov:
+                d = math.sqrt(dx * dx + dv * dv)
+                if m >= n_transient:
+                    total += math.log(d)
+                dx /= d
+                dv /= d
+        lyap[k] = total / (n_samples * period) if lyapunov else np.nan
+
+
+def _driven_ensemble_signature():
+    f8, i8, b1 = _nbt.float64, _nbt.int64, _nbt.boolean
+    return _nbt.void(f8[::1], f8[::1], f8[::1], f8, f8, f8, i8, i8, i8, b1, f8[:, :, ::1], f8[::1])
+
+
+_driven_ensemble_kernel = _lazy_kernel(_driven_ensemble_py, _driven_ensemble_signature, parallel=True)
+
+
+def _driven_ensemble_numpy(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
+                           samples, lyap):
+    """The same algorithm as :func:`_driven_ensemble_py`, vectorised over the orbits with numpy.
+
+    The path without numba (e.g. in the browser): identical arithmetic per orbit, one numpy
+    operation per stage for all orbits together.
+    """
+    w2 = omega0 * omega0
+    period = 2.0 * math.pi / omega
+    h = period / steps
+    table = np.cos(np.pi * np.arange(2 * steps + 1) / steps)
+    g = gammas * w2
+    x = phi0.copy()
+    v = v0.copy()
+    dx = np.full(gammas.size, 0.7071067811865476)
+    dv = dx.copy()
+    total = np.zeros(gammas.size)
+    n_periods = n_transient + n_samples
+    for m in range(n_periods):
+        if m >= n_transient:
+            samples[:, 0, m - n_transient] = x
+            samples[:, 1, m - n_transient] = v
+        if not lyapunov and m == n_periods - 1:
+            break
+        for s in range(steps):
+            ca, cb, cc = g * table[2 * s], g * table[2 * s + 1], g * table[2 * s + 2]
+            k1x = v
+            k1v = -2.0 * beta * v - w2 * np.sin(x) + ca
+            x2 = x + 0.5 * h * k1x
+            v2 = v + 0.5 * h * k1v
+            k2v = -2.0 * beta * v2 - w2 * np.sin(x2) + cb
+            x3 = x + 0.5 * h * v2
+            v3 = v + 0.5 * h * k2v
+            k3v = -2.0 * beta * v3 - w2 * np.sin(x3) + cb
+            x4 = x + h * v3
+            v4 = v + h * k3v
+            k4v = -2.0 * beta * v4 - w2 * np.sin(x4) + cc
+            if lyapunov:
+                l1v = -2.0 * beta * dv - w2 * np.cos(x) * dx
+                e2x = dx + 0.5 * h * dv
+                e2v = dv + 0.5 * h * l1v
+                l2v = -2.0 * beta * e2v - w2 * np.cos(x2) * e2x
+                e3x = dx + 0.5 * h * e2v
+                e3v = dv + 0.5 * h * l2v
+                l3v = -2.0 * beta * e3v - w2 * np.cos(x3) * e3x
+                e4x = dx + h * e3v
+                e4v = dv + h * l3v
+                l4v = -2.0 * beta * e4v - w2 * np.cos(x4) * e4x
+                dx = dx + h / 6.0 * (dv + 2.0 * e2v + 2.0 * e3v + e4v)
+                dv = dv + h / 6.0 * (l1v + 2.0 * l2v + 2.0 * l3v + l4v)
+            x = x + h / 6.0 * (k1x + 2.0 * v2 + 2.0 * v3 + v4)
+            v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        if lyapunov:
+            d = np.sqrt(dx * dx + dv * dv)
+            if m >= n_transient:
+                total += np.log(d)
+            dx = dx / d
+            dv = dv / d
+    lyap[:] = total / (n_samples * period) if lyapunov else np.nan
+
+
+def driven_pendulum_ensemble(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps,
+                             lyapunov=False, compiled=True):
+    """Run the driven-pendulum ensemble (compiled kernel if ``compiled`` and numba is on, else numpy).
+
+    Returns ``(samples, lyap)``: ``samples`` of shape ``(n, 2, n_samples)``, ``lyap`` of shape ``(n,)``
+    (NaN unless ``lyapunov``). Arguments as in :func:`_driven_ensemble_py`; no validation here.
+    """
+    gammas = np.ascontiguousarray(gammas, dtype=float)
+    phi0 = np.ascontiguousarray(phi0, dtype=float)
+    v0 = np.ascontiguousarray(v0, dtype=float)
+    samples = np.empty((gammas.size, 2, int(n_samples)))
+    lyap = np.empty(gammas.size)
+    run = _driven_ensemble_kernel() if (compiled and numba_enabled()) else _driven_ensemble_numpy
+    if gammas.size:
+        run(phi0, v0, gammas, float(omega0), float(beta), float(omega), int(n_transient), int(n_samples),
+            int(steps), bool(lyapunov), samples, lyap)
+    return samples, lyap

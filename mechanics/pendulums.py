@@ -34,6 +34,11 @@ __all__ = [
     "spherical_pendulum_lagrangian",
     "double_pendulum_lagrangian",
     "double_pendulum_accelerations",
+    "DrivenDampedPendulum",
+    "bifurcation_diagram",
+    "stroboscopic_period",
+    "doubling_threshold",
+    "wrap_angle",
 ]
 
 # ---------------------------------------------------------------------------------------------
@@ -459,3 +464,338 @@ class SphericalPendulum:
 
     def __repr__(self) -> str:
         return f"SphericalPendulum(l={self.l:g}, g={self.g:g}, m={self.m:g})"
+
+
+# ---------------------------------------------------------------------------------------------
+# Driven damped pendulum
+# ---------------------------------------------------------------------------------------------
+
+#: Drive frequency, natural frequency and damping of Taylor's *Classical Mechanics*, chapter 12
+#: (``omega = 2 pi``, ``omega0 = 1.5 omega``, ``beta = omega0 / 4``), in rad/s and 1/s.
+TAYLOR_OMEGA = 2 * np.pi
+TAYLOR_OMEGA0 = 1.5 * TAYLOR_OMEGA
+TAYLOR_BETA = TAYLOR_OMEGA0 / 4
+
+
+def wrap_angle(phi):
+    """Angles reduced to ``[-pi, pi)`` (vectorised)."""
+    return np.mod(np.asarray(phi, dtype=float) + np.pi, 2 * np.pi) - np.pi
+
+
+def _driven_validate(omega0, beta, gamma, omega):
+    return (positive("omega0", omega0), _nonneg("beta", beta), _finite("gamma", gamma),
+            positive("omega", omega))
+
+
+def _nonneg(name, value):
+    from ._validation import nonnegative
+    return nonnegative(name, value)
+
+
+def _finite(name, value):
+    from ._validation import finite
+    return finite(name, value)
+
+
+def _count(name, value, minimum):
+    """``value`` as an int >= ``minimum``, else ValueError naming ``name``."""
+    try:
+        ok = int(value) == value
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or int(value) < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+class DrivenDampedPendulum:
+    """The sinusoidally driven, linearly damped pendulum.
+
+    Equation of motion (angle ``phi`` from the downward vertical, rad; time in s)::
+
+        phi'' + 2 beta phi' + omega0^2 sin(phi) = gamma omega0^2 cos(omega t)
+
+    the Euler-Lagrange equation of ``L = m l^2 phi'^2 / 2 + m g l cos(phi)`` with the Rayleigh
+    dissipation function ``R = beta m l^2 phi'^2`` and the generalised force (a torque)
+    ``Q = gamma m g l cos(omega t)``, divided by ``m l^2`` (``omega0^2 = g / l``).
+
+    Parameters
+    ----------
+    omega0 : float, default ``3 pi`` (Taylor's ``1.5 omega``)
+        Natural frequency ``sqrt(g / l)`` of small free oscillations, rad/s (> 0).
+    beta : float, default ``3 pi / 4`` (Taylor's ``omega0 / 4``)
+        Damping constant, 1/s (>= 0); free small oscillations decay like ``exp(-beta t)``.
+    gamma : float, default 1.06
+        Drive strength relative to gravity (dimensionless, finite): the drive torque's amplitude
+        divided by ``m g l``.
+    omega : float, default ``2 pi``
+        Drive frequency, rad/s (> 0); the drive period is ``T = 2 pi / omega``.
+
+    Notes
+    -----
+    State ``y = (phi, phi')`` (rad, rad/s), ``phi`` not wrapped. The drive's phase is zero at
+    ``t = 0``: :meth:`rhs` depends on the absolute time, so a run must start at the time its
+    initial state belongs to (:meth:`stroboscopic` starts at ``t = 0``). The defaults are the
+    parameters of Taylor, *Classical Mechanics*, chapter 12, where the period-doubling cascade
+    lies between ``gamma = 1.06`` and ``1.083``.
+    """
+
+    n_state = 2
+
+    def __init__(self, omega0=TAYLOR_OMEGA0, beta=TAYLOR_BETA, gamma=1.06, omega=TAYLOR_OMEGA):
+        self.omega0, self.beta, self.gamma, self.omega = _driven_validate(omega0, beta, gamma, omega)
+        from ._compiled import CompiledRHS, driven_pendulum_rhs
+        self._rhs = CompiledRHS(self._rhs_reference, driven_pendulum_rhs, params=self.params)
+
+    @property
+    def params(self) -> np.ndarray:
+        """``(omega0, beta, gamma, omega)`` as an array (the compiled right-hand side's ``p``)."""
+        return np.array([self.omega0, self.beta, self.gamma, self.omega])
+
+    @property
+    def period(self) -> float:
+        """Drive period ``T = 2 pi / omega`` in s."""
+        return 2 * np.pi / self.omega
+
+    def _rhs_reference(self, t, y):
+        phi, v = y
+        w2 = self.omega0 ** 2
+        return np.array([v, -2 * self.beta * v - w2 * np.sin(phi) + self.gamma * w2 * np.cos(self.omega * t)])
+
+    @property
+    def rhs(self):
+        """``rhs(t, y) -> (phi', phi'')`` for one state ``y = (phi, phi')`` (numpy).
+
+        A callable that also carries compiled code, so :func:`mechanics.simulate` and the chaos
+        tools (:func:`mechanics.largest_lyapunov`, which accept time-dependent right-hand sides)
+        take the compiled path when numba is available.
+        """
+        return self._rhs
+
+    def accelerations(self, t, y):
+        """``phi''`` for states ``y`` of shape ``(2, ...)`` at times ``t`` (broadcast; rad/s^2)."""
+        y = _states(y, 2)
+        w2 = self.omega0 ** 2
+        return -2 * self.beta * y[1] - w2 * np.sin(y[0]) + self.gamma * w2 * np.cos(self.omega * np.asarray(t))
+
+    def energy(self, y):
+        """Mechanical energy per ``m l^2``, ``phi'^2 / 2 - omega0^2 cos(phi)`` in 1/s^2 (not conserved)."""
+        y = _states(y, 2)
+        return 0.5 * y[1] ** 2 - self.omega0 ** 2 * np.cos(y[0])
+
+    def linear_response(self):
+        """Amplitude and phase lag of the steady state of the linearised pendulum.
+
+        For ``sin(phi) ~ phi`` the steady state is ``phi(t) = A cos(omega t - delta)`` with
+        ``A = gamma omega0^2 / sqrt((omega0^2 - omega^2)^2 + 4 beta^2 omega^2)`` (rad) and
+        ``delta = atan2(2 beta omega, omega0^2 - omega^2)`` in ``[0, pi]``.
+
+        Returns
+        -------
+        (A, delta) : tuple of float
+        """
+        w0s, w = self.omega0 ** 2, self.omega
+        A = self.gamma * w0s / np.hypot(w0s - w * w, 2 * self.beta * w)
+        return float(A), float(np.arctan2(2 * self.beta * w, w0s - w * w))
+
+    def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
+        """Integrate from ``y0 = (phi, phi')`` at ``t_span[0]``; options go to :func:`mechanics.simulate`."""
+        y0 = finite_array("y0", y0, shape=(2,))
+        return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
+
+    def stroboscopic_times(self, n_transient, n_samples) -> np.ndarray:
+        """``t_k = (n_transient + k) T`` for ``k = 0 .. n_samples - 1``, in s."""
+        n_transient = _count("n_transient", n_transient, 0)
+        n_samples = _count("n_samples", n_samples, 1)
+        return (n_transient + np.arange(n_samples)) * self.period
+
+    def stroboscopic(self, y0, n_transient, n_samples, **options) -> np.ndarray:
+        """The state once per drive period, after a transient (the stroboscopic or Poincare section).
+
+        Integrates from ``y0`` at ``t = 0`` with :meth:`simulate` (adaptive DOP853, compiled when
+        numba is available; ``options`` such as ``rtol``/``atol`` are passed on).
+
+        Parameters
+        ----------
+        y0 : array_like, shape (2,)
+            ``(phi, phi')`` at ``t = 0``.
+        n_transient : int
+            Drive periods skipped (>= 0).
+        n_samples : int
+            Number of samples (>= 1).
+
+        Returns
+        -------
+        ndarray, shape (2, n_samples)
+            ``(phi, phi')`` at ``t_k = (n_transient + k) 2 pi / omega`` (``phi`` not wrapped).
+        """
+        t_eval = self.stroboscopic_times(n_transient, n_samples)
+        y0 = finite_array("y0", y0, shape=(2,))
+        t_end = t_eval[-1] if t_eval[-1] > 0 else self.period
+        traj = self.simulate(y0, (0.0, t_end), t_eval=t_eval, **options)
+        return traj.y
+
+    def with_gamma(self, gamma) -> "DrivenDampedPendulum":
+        """The same pendulum with drive strength ``gamma``."""
+        return DrivenDampedPendulum(self.omega0, self.beta, gamma, self.omega)
+
+    def __repr__(self) -> str:
+        return (f"DrivenDampedPendulum(omega0={self.omega0:g}, beta={self.beta:g}, gamma={self.gamma:g}, "
+                f"omega={self.omega:g})")
+
+
+def bifurcation_diagram(gammas, y0=(0.0, 0.0), n_transient=300, n_samples=100, *, omega0=TAYLOR_OMEGA0,
+                        beta=TAYLOR_BETA, omega=TAYLOR_OMEGA, steps_per_period=300, lyapunov=False,
+                        compiled=True):
+    """Stroboscopic samples of the driven damped pendulum for many drive strengths at once.
+
+    For each ``gamma`` the pendulum of :class:`DrivenDampedPendulum` (``omega0``, ``beta``,
+    ``omega``) starts at ``y0`` at ``t = 0``; after ``n_transient`` drive periods its state is
+    recorded once per period, ``n_samples`` times, i.e. at the times of
+    :meth:`DrivenDampedPendulum.stroboscopic`. All orbits are integrated together by a
+    fixed-step classical Runge-Kutta method (RK4, ``steps_per_period`` steps per period), in a
+    compiled kernel running in parallel over the orbits when numba is available, else vectorised
+    with numpy (the same arithmetic). With the default 300 steps per period and Taylor's
+    parameters the samples agree with a tight adaptive integration to ~1e-8 rad on periodic
+    orbits (1.4e-7 rad/s at most along the cascade; the tests check 1e-6).
+
+    Parameters
+    ----------
+    gammas : array_like, shape (n,)
+        Drive strengths (finite).
+    y0 : array_like, shape (2,) or (2, n), default ``(0, 0)``
+        Initial state(s) ``(phi, phi')`` (one for all orbits, or one per orbit).
+    n_transient : int, default 300
+        Drive periods skipped (>= 0).
+    n_samples : int, default 100
+        Samples per orbit (>= 1).
+    omega0, beta, omega : float
+        As in :class:`DrivenDampedPendulum` (defaults: Taylor's chapter 12).
+    steps_per_period : int, default 300
+        RK4 steps per drive period (>= 4).
+    lyapunov : bool, default False
+        Also return the largest Lyapunov exponent of each orbit (1/s): the tangent vector of the
+        RK4 map is advanced with the orbit, renormalised once per period, and its log-growth averaged
+        over the ``n_samples`` sampled periods (the transient aligns it with the most unstable
+        direction).
+    compiled : bool, default True
+        Use the compiled kernel when numba is available (``False``: the numpy path).
+
+    Returns
+    -------
+    samples : ndarray, shape (n, 2, n_samples)
+        ``(phi, phi')`` at ``t_k = (n_transient + k) 2 pi / omega`` (``phi`` not wrapped; see
+        :func:`wrap_angle`).
+    exponents : ndarray, shape (n,)
+        Only with ``lyapunov=True``.
+    """
+    gammas = finite_array("gammas", gammas, ndim=1)
+    omega0, beta, _, omega = _driven_validate(omega0, beta, 0.0, omega)
+    n_transient = _count("n_transient", n_transient, 0)
+    n_samples = _count("n_samples", n_samples, 1)
+    steps = _count("steps_per_period", steps_per_period, 4)
+    y0 = finite_array("y0", y0)
+    if y0.shape == (2,):
+        y0 = np.repeat(y0[:, None], gammas.size, axis=1)
+    elif y0.shape != (2, gammas.size):
+        raise ValueError(f"y0 must have shape (2,) or (2, {gammas.size}), got {y0.shape}")
+    from ._compiled import driven_pendulum_ensemble
+    samples, lyap = driven_pendulum_ensemble(y0[0], y0[1], gammas, omega0, beta, omega, n_transient,
+                                             n_samples, steps, lyapunov=lyapunov, compiled=compiled)
+    return (samples, lyap) if lyapunov else samples
+
+
+def stroboscopic_period(samples, *, tol=1e-5, max_period=None, angle=True) -> int:
+    """The period (in drive periods) of a sequence of stroboscopic samples; 0 if none is found.
+
+    The smallest ``p`` such that every sample equals the one ``p`` periods later to within
+    ``tol`` (max-norm of the state difference, the angle compared modulo ``2 pi`` if ``angle``).
+
+    Parameters
+    ----------
+    samples : array_like, shape (2, N)
+        ``(phi, phi')`` once per drive period (e.g. from :meth:`DrivenDampedPendulum.stroboscopic`).
+    tol : float, default 1e-5
+        Tolerance (rad and rad/s); the samples must be well converged onto the attractor.
+    max_period : int, optional
+        Largest period tried (default ``N // 2``).
+    angle : bool, default True
+        Compare ``phi`` modulo ``2 pi`` (a rolling orbit advancing by whole turns counts as periodic).
+
+    Returns
+    -------
+    int
+        The period ``p >= 1``, or 0 (no period up to ``max_period``: chaotic, quasi-periodic, or
+        not yet converged).
+    """
+    s = finite_array("samples", samples)
+    if s.ndim != 2 or s.shape[0] != 2 or s.shape[1] < 2:
+        raise ValueError(f"samples must have shape (2, N) with N >= 2, got {s.shape}")
+    tol = positive("tol", tol)
+    n = s.shape[1]
+    pmax = n // 2 if max_period is None else _count("max_period", max_period, 1)
+    for p in range(1, min(pmax, n - 1) + 1):
+        d_phi = s[0, p:] - s[0, :-p]
+        if angle:
+            d_phi = wrap_angle(d_phi)
+        if np.max(np.abs(d_phi)) <= tol and np.max(np.abs(s[1, p:] - s[1, :-p])) <= tol:
+            return p
+    return 0
+
+
+def doubling_threshold(period, gamma_lo, gamma_hi, y0=(-np.pi / 2, 0.0), *, n_transient=2000, n_samples=64,
+                       tol=1e-5, points=10, rounds=3, omega0=TAYLOR_OMEGA0, beta=TAYLOR_BETA, omega=TAYLOR_OMEGA,
+                       steps_per_period=300):
+    """Bracket the drive strength where the period-``period`` orbit doubles, from stroboscopic samples.
+
+    Repeated grid refinement: ``points`` drive strengths spread over the current bracket are run
+    together with :func:`bifurcation_diagram` (from ``y0``, ``n_transient`` periods skipped), their
+    periods measured with :func:`stroboscopic_period`, and the bracket narrowed to the two
+    neighbouring grid points between the last one of period ``period`` and the first one of period
+    ``2 period``. Close to a threshold the transient dies out slowly (the orbit is only marginally
+    stable), so the result is biased by about ``1 / (n_transient * |d multiplier / d gamma|)``;
+    the default settings resolve Taylor's cascade to a few 1e-5.
+
+    Parameters
+    ----------
+    period : int
+        The period (in drive periods) below the threshold (>= 1).
+    gamma_lo, gamma_hi : float
+        A bracket: the orbit has period ``period`` at ``gamma_lo`` and ``2 period`` at ``gamma_hi``
+        (checked; ValueError otherwise).
+    y0, n_transient, n_samples, tol, omega0, beta, omega, steps_per_period
+        As in :func:`bifurcation_diagram` and :func:`stroboscopic_period`.
+    points, rounds : int
+        Grid points per round (>= 1) and number of rounds (>= 1): the bracket shrinks by
+        ``points + 1`` per round.
+
+    Returns
+    -------
+    (lo, hi) : tuple of float
+        The final bracket.
+    """
+    period = _count("period", period, 1)
+    lo, hi = _finite("gamma_lo", gamma_lo), _finite("gamma_hi", gamma_hi)
+    if not lo < hi:
+        raise ValueError(f"gamma_lo must be smaller than gamma_hi, got {gamma_lo!r} and {gamma_hi!r}")
+    points = _count("points", points, 1)
+    rounds = _count("rounds", rounds, 1)
+    kw = dict(omega0=omega0, beta=beta, omega=omega, steps_per_period=steps_per_period)
+
+    def periods(gs):
+        S = bifurcation_diagram(gs, y0, n_transient, n_samples, **kw)
+        return [stroboscopic_period(s, tol=tol) for s in S]
+
+    p_lo, p_hi = periods([lo, hi])
+    if p_lo != period or p_hi != 2 * period:
+        raise ValueError(f"[gamma_lo, gamma_hi] must bracket the doubling {period} -> {2 * period}; the measured "
+                         f"periods are {p_lo} at {lo:g} and {p_hi} at {hi:g}")
+    for _ in range(rounds):
+        gs = np.linspace(lo, hi, points + 2)
+        per = [period] + periods(gs[1:-1]) + [2 * period]
+        first = next(i for i, p in enumerate(per) if p != period)
+        if per[first] != 2 * period:
+            raise ValueError(f"no clean doubling {period} -> {2 * period} in [{lo:g}, {hi:g}]: "
+                             f"period {per[first]} at gamma = {gs[first]:g}")
+        lo, hi = gs[first - 1], gs[first]
+    return float(lo), float(hi)

@@ -1,0 +1,178 @@
+"""Tests of mechanics.pendulums.DrivenDampedPendulum and its ensemble (bifurcation-diagram) path.
+
+Physics pinned here: the linear steady state against its closed form, the period-doubling sequence
+at the drive strengths of Taylor's *Classical Mechanics* (chapter 12), the thresholds of the cascade
+and Feigenbaum's ratio, chaos (a positive Lyapunov exponent), and the agreement of every fast path
+with a scipy ``solve_ivp`` reference.
+"""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mechanics import largest_lyapunov
+from mechanics.pendulums import (TAYLOR_BETA, TAYLOR_OMEGA, TAYLOR_OMEGA0, DrivenDampedPendulum,
+                                 bifurcation_diagram, doubling_threshold, stroboscopic_period, wrap_angle)
+
+Y0 = np.array([-np.pi / 2, 0.0])  # Taylor's start, phi(0) = -pi/2, phi'(0) = 0
+
+
+def _reference(p, y0, t_eval):
+    """solve_ivp with a plain-Python right-hand side (no package code), tight tolerances."""
+    w2 = p.omega0 ** 2
+
+    def f(t, y):
+        return [y[1], -2 * p.beta * y[1] - w2 * np.sin(y[0]) + p.gamma * w2 * np.cos(p.omega * t)]
+
+    sol = solve_ivp(f, (0.0, t_eval[-1]), y0, method="DOP853", t_eval=t_eval, rtol=1e-12, atol=1e-12)
+    assert sol.success
+    return sol.y
+
+
+def test_defaults_are_taylors_parameters():
+    p = DrivenDampedPendulum()
+    assert (p.omega, p.omega0, p.beta) == (TAYLOR_OMEGA, TAYLOR_OMEGA0, TAYLOR_BETA)
+    assert p.omega == pytest.approx(2 * np.pi) and p.omega0 == pytest.approx(1.5 * p.omega)
+    assert p.beta == pytest.approx(p.omega0 / 4) and p.period == pytest.approx(1.0)
+
+
+def test_rhs_is_the_equation_of_motion():
+    p = DrivenDampedPendulum(omega0=2.0, beta=0.3, gamma=0.7, omega=1.3)
+    rng = np.random.default_rng(1)
+    for t, phi, v in rng.uniform(-5, 5, size=(20, 3)):
+        expected = -2 * 0.3 * v - 4.0 * np.sin(phi) + 0.7 * 4.0 * np.cos(1.3 * t)
+        np.testing.assert_allclose(p.rhs(t, np.array([phi, v])), [v, expected], rtol=1e-14, atol=1e-14)
+        assert p.accelerations(t, [phi, v]) == pytest.approx(expected, rel=1e-14, abs=1e-14)
+        f = p.rhs.compiled
+        if f is not None:  # numba available: the compiled form gives the same rates
+            out = np.empty(2)
+            f(t, np.array([phi, v]), out, p.rhs.params)
+            np.testing.assert_allclose(out, [v, expected], rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize("omega", [0.5, 0.9, 1.0, 1.1, 2.0])
+def test_linear_limit_matches_closed_form_steady_state(omega):
+    # small drive: sin(phi) ~ phi; steady state A cos(omega t - delta)
+    p = DrivenDampedPendulum(omega0=1.0, beta=0.1, gamma=1e-4, omega=omega)
+    A, delta = p.linear_response()
+    assert A == pytest.approx(1e-4 / np.sqrt((1 - omega ** 2) ** 2 + 4 * 0.01 * omega ** 2), rel=1e-14)
+    t = np.linspace(300.0, 300.0 + 4 * np.pi / omega, 200)  # after exp(-30) of the transient
+    traj = p.simulate([0.0, 0.0], (0.0, t[-1]), t_eval=t)
+    steady = A * np.cos(omega * t - delta)
+    # nonlinear correction ~ A^2 / 8 relative: < 1e-6 here
+    np.testing.assert_allclose(traj.y[0], steady, rtol=0, atol=1e-5 * A)
+    np.testing.assert_allclose(traj.y[1], -omega * A * np.sin(omega * t - delta), rtol=0, atol=1e-5 * A * omega)
+
+
+def test_resonance_width_of_linear_response():
+    # |A|^2 falls to half its peak at omega ~ omega0 +- beta (for beta << omega0)
+    p0 = DrivenDampedPendulum(omega0=1.0, beta=0.01, gamma=1.0, omega=1.0)
+    peak = p0.linear_response()[0] ** 2
+    for w in (1.0 - 0.01, 1.0 + 0.01):
+        half = DrivenDampedPendulum(omega0=1.0, beta=0.01, gamma=1.0, omega=w).linear_response()[0] ** 2
+        assert half / peak == pytest.approx(0.5, abs=0.01)
+    assert DrivenDampedPendulum(omega0=1.0, beta=0.01, gamma=1.0, omega=1.0).linear_response()[1] == \
+        pytest.approx(np.pi / 2)
+
+
+@pytest.mark.parametrize("gamma, period", [(1.06, 1), (1.078, 2), (1.081, 4)])
+def test_period_doubling_sequence_at_taylors_drive_strengths(gamma, period):
+    s = DrivenDampedPendulum(gamma=gamma).stroboscopic(Y0, 600, 64)
+    assert stroboscopic_period(s, tol=1e-6) == period
+    fast = bifurcation_diagram([gamma], Y0, 600, 64)[0]
+    assert stroboscopic_period(fast, tol=1e-6) == period
+    # the period-p orbit visits p distinct points, at least 0.01 rad/s apart
+    if period > 1:
+        assert np.min(np.abs(np.diff(s[1, :period]))) > 0.01
+
+
+def test_chaos_at_1_105_has_no_period_and_a_positive_lyapunov_exponent():
+    p = DrivenDampedPendulum(gamma=1.105)
+    s = p.stroboscopic(Y0, 300, 200)
+    assert stroboscopic_period(s, tol=1e-3) == 0
+    _, lam = bifurcation_diagram([1.06, 1.105], Y0, 300, 200, lyapunov=True)
+    assert lam[0] < -0.1          # period 1: nearby orbits converge
+    assert 0.3 < lam[1] < 1.2     # chaos: about 0.7 per second
+    benettin = largest_lyapunov(p, Y0, 400.0)   # the chaos module's time-dependent path
+    assert benettin == pytest.approx(lam[1], rel=0.35)
+
+
+def test_stroboscopic_equals_solve_ivp_reference_on_periodic_orbit():
+    p = DrivenDampedPendulum(gamma=1.078)  # period 2
+    t = p.stroboscopic_times(300, 20)
+    np.testing.assert_allclose(t, (300 + np.arange(20)) * 2 * np.pi / p.omega)
+    ref = _reference(p, Y0, t)
+    s = p.stroboscopic(Y0, 300, 20)
+    assert s.shape == (2, 20)
+    assert np.max(np.abs(s - ref)) < 1e-6
+    fast = bifurcation_diagram([1.06, 1.078], Y0, 300, 20)
+    assert fast.shape == (2, 2, 20)
+    assert np.max(np.abs(fast[1] - ref)) < 1e-6
+    assert np.max(np.abs(fast[0] - _reference(p.with_gamma(1.06), Y0, t))) < 1e-6
+
+
+def test_compiled_and_numpy_ensemble_paths_agree():
+    g = np.array([0.2, 1.06, 1.09, 1.5])
+    y0 = np.array([[0.0, 0.1, -1.0, 3.0], [0.0, 0.0, 2.0, -1.0]])
+    a, la = bifurcation_diagram(g, y0, 20, 10, lyapunov=True)
+    b, lb = bifurcation_diagram(g, y0, 20, 10, lyapunov=True, compiled=False)
+    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(la, lb, rtol=1e-10, atol=1e-10)
+    # each orbit started from its own state: the first orbit is the same as a single run
+    single = bifurcation_diagram([1.09], y0[:, 2], 20, 10)
+    np.testing.assert_allclose(single[0], a[2], rtol=1e-13, atol=1e-13)
+    # without the exponent, the samples are the same
+    np.testing.assert_allclose(bifurcation_diagram(g, y0, 20, 10), a, rtol=0, atol=0)
+
+
+def test_thresholds_and_feigenbaum_ratio():
+    g1 = np.mean(doubling_threshold(1, 1.06, 1.07))
+    g2 = np.mean(doubling_threshold(2, 1.075, 1.0805))
+    g3 = np.mean(doubling_threshold(4, 1.081, 1.0822))
+    # Taylor, table 12.1: 1.0663, 1.0793, 1.0821
+    assert g1 == pytest.approx(1.0663, abs=3e-4)
+    assert g2 == pytest.approx(1.0793, abs=3e-4)
+    assert g3 == pytest.approx(1.0821, abs=3e-4)
+    delta = (g2 - g1) / (g3 - g2)
+    assert 4.3 < delta < 5.0      # Feigenbaum's delta = 4.669...
+
+
+def test_coexisting_attractors():
+    # gamma = 1.077: period 2 from phi(0) = -pi/2, period 3 from rest at phi(0) = 0
+    s = bifurcation_diagram([1.077, 1.077], np.array([[-np.pi / 2, 0.0], [0.0, 0.0]]), 1000, 60)
+    assert [stroboscopic_period(x, tol=1e-6) for x in s] == [2, 3]
+
+
+def test_stroboscopic_period_helpers():
+    k = np.arange(12)
+    s = np.vstack([0.3 * (-1) ** k + 2 * np.pi * k, np.ones(12)])  # period 2, rolling a turn per period
+    assert stroboscopic_period(s) == 2
+    assert stroboscopic_period(s, angle=False) == 0
+    np.testing.assert_allclose(wrap_angle([np.pi, -np.pi, 3 * np.pi + 0.1]), [-np.pi, -np.pi, -np.pi + 0.1])
+    with pytest.raises(ValueError, match="samples"):
+        stroboscopic_period(np.ones(5))
+
+
+@pytest.mark.parametrize("kwargs, name", [({"omega0": 0}, "omega0"), ({"beta": -0.1}, "beta"),
+                                          ({"gamma": np.nan}, "gamma"), ({"omega": -1}, "omega")])
+def test_invalid_parameters(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        DrivenDampedPendulum(**kwargs)
+
+
+def test_invalid_arguments():
+    p = DrivenDampedPendulum()
+    with pytest.raises(ValueError, match="n_transient"):
+        p.stroboscopic(Y0, -1, 10)
+    with pytest.raises(ValueError, match="n_samples"):
+        p.stroboscopic(Y0, 10, 0)
+    with pytest.raises(ValueError, match="y0"):
+        p.stroboscopic([0.0], 10, 10)
+    with pytest.raises(ValueError, match="y0"):
+        bifurcation_diagram([1.0, 1.1], np.zeros((2, 3)), 1, 1)
+    with pytest.raises(ValueError, match="steps_per_period"):
+        bifurcation_diagram([1.0], Y0, 1, 1, steps_per_period=2)
+    with pytest.raises(ValueError, match="gammas"):
+        bifurcation_diagram([np.inf], Y0, 1, 1)
+    with pytest.raises(ValueError, match="bracket"):
+        doubling_threshold(1, 1.07, 1.075)
