@@ -840,28 +840,44 @@ def driven_pendulum_rhs():
     return _driven_pendulum_rhs_kernel()
 
 
+#: The 12-stage explicit Runge-Kutta method of order 8 inside scipy's DOP853 (Dormand-Prince), used
+#: with a fixed step by the driven-pendulum ensemble.
+_RK8_A = np.ascontiguousarray(_dc.A[:_dc.N_STAGES, :_dc.N_STAGES])
+_RK8_B = np.ascontiguousarray(_dc.B)
+_RK8_C = np.ascontiguousarray(_dc.C[:_dc.N_STAGES])
+
+
+def _drive_table(omega, steps):
+    """``cos(omega (s h + c_i h))`` for every step ``s`` of one period and stage ``i``: shape (steps, 12)."""
+    h = 2.0 * math.pi / omega / steps
+    return np.ascontiguousarray(np.cos(omega * h * (np.arange(steps)[:, None] + _RK8_C[None, :])))
+
+
 def _driven_ensemble_py(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
-                        samples, lyap):
+                        table, A, B, samples, lyap):
     """Stroboscopic samples (and largest Lyapunov exponents) of many driven damped pendulums.
 
-    Orbit ``k`` has drive strength ``gammas[k]`` and starts at ``(phi0[k], v0[k])`` at ``t = 0``;
-    classical RK4 with ``steps`` equal steps per drive period ``T = 2 pi / omega`` (the drive's
-    cosine at the stage times is tabulated once: every period uses the same stage times).
-    ``samples[k, :, j]`` receives ``(phi, phi')`` at ``t_j = (n_transient + j) T``. With ``lyapunov``
-    the tangent vector is advanced by the RK4 of the variational equations and renormalised every
-    period; ``lyap[k]`` is ``sum log(growth) / (n_samples T)`` over the sampled periods (1/s).
-    Parallel over orbits with numba.
+    Orbit ``k`` has drive strength ``gammas[k]`` and starts at ``(phi0[k], v0[k])`` at ``t = 0``. The
+    integrator is the explicit Runge-Kutta method of order 8 of DOP853 (tableau ``A, B``, 12 stages)
+    with ``steps`` equal steps per drive period ``T = 2 pi / omega``; ``table[s, i]`` is the drive's
+    cosine at stage ``i`` of step ``s`` (the same in every period). ``samples[k, :, j]`` receives
+    ``(phi, phi')`` at ``t_j = (n_transient + j) T``. With ``lyapunov`` a tangent vector is advanced by
+    the same Runge-Kutta method applied to the variational equations (the exact linearisation of the
+    numerical map) and renormalised every period; ``lyap[k]`` is ``sum log(growth) / (n_samples T)``
+    over the sampled periods, in 1/s. Parallel over orbits with numba.
     """
     n = gammas.size
+    ns = B.size
     w2 = omega0 * omega0
     period = 2.0 * math.pi / omega
     h = period / steps
-    table = np.empty(2 * steps + 1)
-    for j in range(2 * steps + 1):
-        table[j] = math.cos(math.pi * j / steps)
     n_periods = n_transient + n_samples
     for k in _prange(n):
         g = gammas[k] * w2
+        kx = np.empty(ns)
+        kv = np.empty(ns)
+        lx = np.empty(ns)
+        lv = np.empty(ns)
         x = phi0[k]
         v = v0[k]
         dx = 0.7071067811865476
@@ -874,42 +890,38 @@ def _driven_ensemble_py(phi0, v0, gammas, omega0, beta, omega, n_transient, n_sa
             if not lyapunov and m == n_periods - 1:
                 break
             for s in range(steps):
-                ca = g * table[2 * s]
-                cb = g * table[2 * s + 1]
-                cc = g * table[2 * s + 2]
-                k1x = v
-                k1v = -2.0 * beta * v - w2 * math.sin(x) + ca
-                x2 = x + 0.5 * h * k1x
-                v2 = v + 0.5 * h * k1v
-                k2x = v2
-                k2v = -2.0 * beta * v2 - w2 * math.sin(x2) + cb
-                x3 = x + 0.5 * h * k2x
-                v3 = v + 0.5 * h * k2v
-                k3x = v3
-                k3v = -2.0 * beta * v3 - w2 * math.sin(x3) + cb
-                x4 = x + h * k3x
-                v4 = v + h * k3v
-                k4x = v4
-                k4v = -2.0 * beta * v4 - w2 * math.sin(x4) + cc
+                for i in range(ns):
+                    xi = x
+                    vi = v
+                    ex = dx
+                    ev = dv
+                    for j in range(i):
+                        a = h * A[i, j]
+                        xi += a * kx[j]
+                        vi += a * kv[j]
+                        if lyapunov:
+                            ex += a * lx[j]
+                            ev += a * lv[j]
+                    kx[i] = vi
+                    kv[i] = -2.0 * beta * vi - w2 * math.sin(xi) + g * table[s, i]
+                    if lyapunov:
+                        lx[i] = ev
+                        lv[i] = -2.0 * beta * ev - w2 * math.cos(xi) * ex
+                sx = 0.0
+                sv = 0.0
+                tx = 0.0
+                tv = 0.0
+                for i in range(ns):
+                    sx += B[i] * kx[i]
+                    sv += B[i] * kv[i]
+                    if lyapunov:
+                        tx += B[i] * lx[i]
+                        tv += B[i] * lv[i]
+                x += h * sx
+                v += h * sv
                 if lyapunov:
-                    l1x = dv
-                    l1v = -2.0 * beta * dv - w2 * math.cos(x) * dx
-                    e2x = dx + 0.5 * h * l1x
-                    e2v = dv + 0.5 * h * l1v
-                    l2x = e2v
-                    l2v = -2.0 * beta * e2v - w2 * math.cos(x2) * e2x
-                    e3x = dx + 0.5 * h * l2x
-                    e3v = dv + 0.5 * h * l2v
-                    l3x = e3v
-                    l3v = -2.0 * beta * e3v - w2 * math.cos(x3) * e3x
-                    e4x = dx + h * l3x
-                    e4v = dv + h * l3v
-                    l4x = e4v
-                    l4v = -2.0 * beta * e4v - w2 * math.cos(x4) * e4x
-                    dx = dx + h / 6.0 * (l1x + 2.0 * l2x + 2.0 * l3x + l4x)
-                    dv = dv + h / 6.0 * (l1v + 2.0 * l2v + 2.0 * l3v + l4v)
-                x = x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
-                v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+                    dx += h * tx
+                    dv += h * tv
             if lyapunov:
                 d = math.sqrt(dx * dx + dv * dv)
                 if m >= n_transient:
@@ -921,30 +933,34 @@ def _driven_ensemble_py(phi0, v0, gammas, omega0, beta, omega, n_transient, n_sa
 
 def _driven_ensemble_signature():
     f8, i8, b1 = _nbt.float64, _nbt.int64, _nbt.boolean
-    return _nbt.void(f8[::1], f8[::1], f8[::1], f8, f8, f8, i8, i8, i8, b1, f8[:, :, ::1], f8[::1])
+    return _nbt.void(f8[::1], f8[::1], f8[::1], f8, f8, f8, i8, i8, i8, b1, f8[:, ::1], f8[:, ::1], f8[::1],
+                     f8[:, :, ::1], f8[::1])
 
 
 _driven_ensemble_kernel = _lazy_kernel(_driven_ensemble_py, _driven_ensemble_signature, parallel=True)
 
 
 def _driven_ensemble_numpy(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
-                           samples, lyap):
+                           table, A, B, samples, lyap):
     """The same algorithm as :func:`_driven_ensemble_py`, vectorised over the orbits with numpy.
 
-    The path without numba (e.g. in the browser): identical arithmetic per orbit, one numpy
-    operation per stage for all orbits together.
+    The path without numba (e.g. in the browser): the same method and step, the stages of all
+    orbits held in arrays of shape ``(12, n)`` (a stage's increments are one matrix product).
     """
+    ns, n = B.size, gammas.size
     w2 = omega0 * omega0
     period = 2.0 * math.pi / omega
     h = period / steps
-    table = np.cos(np.pi * np.arange(2 * steps + 1) / steps)
+    hA, hB = h * A, h * B
     g = gammas * w2
     x = phi0.copy()
     v = v0.copy()
-    dx = np.full(gammas.size, 0.7071067811865476)
+    dx = np.full(n, 0.7071067811865476)
     dv = dx.copy()
-    total = np.zeros(gammas.size)
+    total = np.zeros(n)
     n_periods = n_transient + n_samples
+    kx, kv = np.empty((ns, n)), np.empty((ns, n))
+    lx, lv = np.empty((ns, n)), np.empty((ns, n))
     for m in range(n_periods):
         if m >= n_transient:
             samples[:, 0, m - n_transient] = x
@@ -952,33 +968,22 @@ def _driven_ensemble_numpy(phi0, v0, gammas, omega0, beta, omega, n_transient, n
         if not lyapunov and m == n_periods - 1:
             break
         for s in range(steps):
-            ca, cb, cc = g * table[2 * s], g * table[2 * s + 1], g * table[2 * s + 2]
-            k1x = v
-            k1v = -2.0 * beta * v - w2 * np.sin(x) + ca
-            x2 = x + 0.5 * h * k1x
-            v2 = v + 0.5 * h * k1v
-            k2v = -2.0 * beta * v2 - w2 * np.sin(x2) + cb
-            x3 = x + 0.5 * h * v2
-            v3 = v + 0.5 * h * k2v
-            k3v = -2.0 * beta * v3 - w2 * np.sin(x3) + cb
-            x4 = x + h * v3
-            v4 = v + h * k3v
-            k4v = -2.0 * beta * v4 - w2 * np.sin(x4) + cc
+            for i in range(ns):
+                a = hA[i, :i]
+                xi = x + a @ kx[:i] if i else x
+                vi = v + a @ kv[:i] if i else v
+                kx[i] = vi
+                kv[i] = -2.0 * beta * vi - w2 * np.sin(xi) + g * table[s, i]
+                if lyapunov:
+                    ex = dx + a @ lx[:i] if i else dx
+                    ev = dv + a @ lv[:i] if i else dv
+                    lx[i] = ev
+                    lv[i] = -2.0 * beta * ev - w2 * np.cos(xi) * ex
+            x = x + hB @ kx
+            v = v + hB @ kv
             if lyapunov:
-                l1v = -2.0 * beta * dv - w2 * np.cos(x) * dx
-                e2x = dx + 0.5 * h * dv
-                e2v = dv + 0.5 * h * l1v
-                l2v = -2.0 * beta * e2v - w2 * np.cos(x2) * e2x
-                e3x = dx + 0.5 * h * e2v
-                e3v = dv + 0.5 * h * l2v
-                l3v = -2.0 * beta * e3v - w2 * np.cos(x3) * e3x
-                e4x = dx + h * e3v
-                e4v = dv + h * l3v
-                l4v = -2.0 * beta * e4v - w2 * np.cos(x4) * e4x
-                dx = dx + h / 6.0 * (dv + 2.0 * e2v + 2.0 * e3v + e4v)
-                dv = dv + h / 6.0 * (l1v + 2.0 * l2v + 2.0 * l3v + l4v)
-            x = x + h / 6.0 * (k1x + 2.0 * v2 + 2.0 * v3 + v4)
-            v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+                dx = dx + hB @ lx
+                dv = dv + hB @ lv
         if lyapunov:
             d = np.sqrt(dx * dx + dv * dv)
             if m >= n_transient:
@@ -1003,5 +1008,5 @@ def driven_pendulum_ensemble(phi0, v0, gammas, omega0, beta, omega, n_transient,
     run = _driven_ensemble_kernel() if (compiled and numba_enabled()) else _driven_ensemble_numpy
     if gammas.size:
         run(phi0, v0, gammas, float(omega0), float(beta), float(omega), int(n_transient), int(n_samples),
-            int(steps), bool(lyapunov), samples, lyap)
+            int(steps), bool(lyapunov), _drive_table(float(omega), int(steps)), _RK8_A, _RK8_B, samples, lyap)
     return samples, lyap

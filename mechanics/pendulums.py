@@ -645,19 +645,19 @@ class DrivenDampedPendulum:
 
 
 def bifurcation_diagram(gammas, y0=(0.0, 0.0), n_transient=300, n_samples=100, *, omega0=TAYLOR_OMEGA0,
-                        beta=TAYLOR_BETA, omega=TAYLOR_OMEGA, steps_per_period=300, lyapunov=False,
+                        beta=TAYLOR_BETA, omega=TAYLOR_OMEGA, steps_per_period=30, lyapunov=False,
                         compiled=True):
     """Stroboscopic samples of the driven damped pendulum for many drive strengths at once.
 
     For each ``gamma`` the pendulum of :class:`DrivenDampedPendulum` (``omega0``, ``beta``,
     ``omega``) starts at ``y0`` at ``t = 0``; after ``n_transient`` drive periods its state is
     recorded once per period, ``n_samples`` times, i.e. at the times of
-    :meth:`DrivenDampedPendulum.stroboscopic`. All orbits are integrated together by a
-    fixed-step classical Runge-Kutta method (RK4, ``steps_per_period`` steps per period), in a
-    compiled kernel running in parallel over the orbits when numba is available, else vectorised
-    with numpy (the same arithmetic). With the default 300 steps per period and Taylor's
-    parameters the samples agree with a tight adaptive integration to ~1e-8 rad on periodic
-    orbits (1.4e-7 rad/s at most along the cascade; the tests check 1e-6).
+    :meth:`DrivenDampedPendulum.stroboscopic`. All orbits are integrated together with a fixed step
+    (``steps_per_period`` steps per drive period) by the explicit Runge-Kutta method of order 8 of
+    DOP853 (Dormand and Prince), in a compiled kernel running in parallel over the orbits when numba
+    is available, else vectorised with numpy (the same method and step). With the default 30 steps
+    per period and Taylor's parameters the samples agree with a tight adaptive integration to about
+    1e-8 (rad, rad/s) on the periodic orbits of the cascade (the tests check 1e-6).
 
     Parameters
     ----------
@@ -671,11 +671,11 @@ def bifurcation_diagram(gammas, y0=(0.0, 0.0), n_transient=300, n_samples=100, *
         Samples per orbit (>= 1).
     omega0, beta, omega : float
         As in :class:`DrivenDampedPendulum` (defaults: Taylor's chapter 12).
-    steps_per_period : int, default 300
-        RK4 steps per drive period (>= 4).
+    steps_per_period : int, default 30
+        Runge-Kutta steps per drive period (>= 4).
     lyapunov : bool, default False
         Also return the largest Lyapunov exponent of each orbit (1/s): the tangent vector of the
-        RK4 map is advanced with the orbit, renormalised once per period, and its log-growth averaged
+        Runge-Kutta map is advanced with the orbit, renormalised once per period, and its log-growth averaged
         over the ``n_samples`` sampled periods (the transient aligns it with the most unstable
         direction).
     compiled : bool, default True
@@ -745,7 +745,7 @@ def stroboscopic_period(samples, *, tol=1e-5, max_period=None, angle=True) -> in
 
 def doubling_threshold(period, gamma_lo, gamma_hi, y0=(-np.pi / 2, 0.0), *, n_transient=2000, n_samples=64,
                        tol=1e-5, points=10, rounds=3, omega0=TAYLOR_OMEGA0, beta=TAYLOR_BETA, omega=TAYLOR_OMEGA,
-                       steps_per_period=300):
+                       steps_per_period=30):
     """Bracket the drive strength where the period-``period`` orbit doubles, from stroboscopic samples.
 
     Repeated grid refinement: ``points`` drive strengths spread over the current bracket are run

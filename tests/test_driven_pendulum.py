@@ -24,7 +24,7 @@ def _reference(p, y0, t_eval):
     def f(t, y):
         return [y[1], -2 * p.beta * y[1] - w2 * np.sin(y[0]) + p.gamma * w2 * np.cos(p.omega * t)]
 
-    sol = solve_ivp(f, (0.0, t_eval[-1]), y0, method="DOP853", t_eval=t_eval, rtol=1e-12, atol=1e-12)
+    sol = solve_ivp(f, (0.0, t_eval[-1]), y0, method="DOP853", t_eval=t_eval, rtol=1e-11, atol=1e-11)
     assert sol.success
     return sol.y
 
@@ -99,27 +99,30 @@ def test_chaos_at_1_105_has_no_period_and_a_positive_lyapunov_exponent():
 
 def test_stroboscopic_equals_solve_ivp_reference_on_periodic_orbit():
     p = DrivenDampedPendulum(gamma=1.078)  # period 2
-    t = p.stroboscopic_times(300, 20)
-    np.testing.assert_allclose(t, (300 + np.arange(20)) * 2 * np.pi / p.omega)
+    t = p.stroboscopic_times(150, 20)
+    np.testing.assert_allclose(t, (150 + np.arange(20)) * 2 * np.pi / p.omega)
     ref = _reference(p, Y0, t)
-    s = p.stroboscopic(Y0, 300, 20)
+    assert stroboscopic_period(ref, tol=1e-6) == 2
+    s = p.stroboscopic(Y0, 150, 20)
     assert s.shape == (2, 20)
     assert np.max(np.abs(s - ref)) < 1e-6
-    fast = bifurcation_diagram([1.06, 1.078], Y0, 300, 20)
+    fast = bifurcation_diagram([1.06, 1.078], Y0, 150, 20)
     assert fast.shape == (2, 2, 20)
     assert np.max(np.abs(fast[1] - ref)) < 1e-6
     assert np.max(np.abs(fast[0] - _reference(p.with_gamma(1.06), Y0, t))) < 1e-6
 
 
 def test_compiled_and_numpy_ensemble_paths_agree():
-    g = np.array([0.2, 1.06, 1.09, 1.5])
+    # regular orbits (on a chaotic one the two paths' different round-off would grow exponentially)
+    g = np.array([0.2, 1.06, 1.078, 0.9])
     y0 = np.array([[0.0, 0.1, -1.0, 3.0], [0.0, 0.0, 2.0, -1.0]])
     a, la = bifurcation_diagram(g, y0, 20, 10, lyapunov=True)
     b, lb = bifurcation_diagram(g, y0, 20, 10, lyapunov=True, compiled=False)
     np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10)
     np.testing.assert_allclose(la, lb, rtol=1e-10, atol=1e-10)
+    assert np.all(la < 0)
     # each orbit started from its own state: the first orbit is the same as a single run
-    single = bifurcation_diagram([1.09], y0[:, 2], 20, 10)
+    single = bifurcation_diagram([1.078], y0[:, 2], 20, 10)
     np.testing.assert_allclose(single[0], a[2], rtol=1e-13, atol=1e-13)
     # without the exponent, the samples are the same
     np.testing.assert_allclose(bifurcation_diagram(g, y0, 20, 10), a, rtol=0, atol=0)
