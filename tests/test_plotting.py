@@ -59,3 +59,105 @@ def test_orthographic_view_is_an_orthonormal_camera():
     assert np.isclose(screen[2, 0], 0.0) and screen[2, 1] > 0     # screen x is horizontal, y up
     with pytest.raises(ValueError, match="elev"):
         orthographic_view(np.pi / 2, 0.0)
+
+
+def test_book_style_sets_one_style_and_rejects_bad_density():
+    import matplotlib
+
+    from mechanics.plotting import BOOK_COLORS, book_rc, use_book_style
+
+    with matplotlib.rc_context():
+        use_book_style()
+        assert matplotlib.rcParams["axes.prop_cycle"].by_key()["color"] == list(BOOK_COLORS)
+        assert matplotlib.rcParams["figure.constrained_layout.use"]
+        assert not matplotlib.rcParams["axes.spines.top"] and matplotlib.rcParams["axes.grid"]
+        assert matplotlib.rcParams["font.size"] == book_rc()["font.size"]
+        fig, ax = plt.subplots()
+        fig.tight_layout()           # a chapter's explicit tight_layout still works, without a warning
+        plt.close(fig)
+    with pytest.raises(ValueError, match="density"):
+        use_book_style(density=3)
+
+
+def test_book_style_gives_2x_png_with_display_size_in_a_kernel():
+    """In a real kernel, the figure PNG has twice the pixels of the size it asks to be shown at."""
+    import base64
+    import io
+    import nbformat
+    from nbclient import NotebookClient
+    from PIL import Image
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(
+        "from mechanics.plotting import use_book_style\nuse_book_style()\n"
+        "import matplotlib.pyplot as plt\nfig, ax = plt.subplots(figsize=(3, 2))\nax.plot([0, 1], [0, 1]);")]
+    NotebookClient(nb, timeout=60, kernel_name="python3").execute()
+    outputs = [o for o in nb.cells[0].outputs if "image/png" in o.get("data", {})]
+    assert len(outputs) == 1
+    png = Image.open(io.BytesIO(base64.b64decode(outputs[0]["data"]["image/png"])))
+    meta = outputs[0]["metadata"]["image/png"]
+    assert png.size[0] == pytest.approx(2 * meta["width"], abs=1)
+    assert png.size[1] == pytest.approx(2 * meta["height"], abs=1)
+    assert 250 <= meta["width"] <= 320      # 3 in at 100 dpi, trimmed to the drawn area
+
+
+def test_book_html_sizes_dense_figures_by_width_only():
+    import sys
+
+    from docutils import nodes
+
+    from browser_helpers import ROOT
+
+    sys.path.insert(0, str(ROOT / "_ext"))
+    import book_html
+
+    doc = nodes.document(None, None)
+    dense = nodes.image(uri="a.png", width="411", height="311")
+    scaled = nodes.image(uri="b.png", width="50", height="20", scale=50)
+    doc += [dense, scaled]
+    book_html.keep_aspect_ratio(None, doc, "x")
+    assert dense.get("width") == "411" and "height" not in dense
+    assert scaled.get("height") == "20"
+
+
+def _player(n_frames=3, **kw):
+    fig, ax = plt.subplots(figsize=(2, 1.5), dpi=40)
+    (line,) = ax.plot([0, 1], [0, 0])
+    return jshtml_animation(fig, lambda i: (line.set_ydata([0, i]),), n_frames, **kw).data
+
+
+def test_every_player_button_has_an_inline_svg_icon_and_no_font_or_cdn():
+    html = _player()
+    buttons = re.findall(r'<button title="([^"]+)"[^>]*>(.*?)</button>', html, re.DOTALL)
+    assert len(buttons) == 9
+    for title, body in buttons:
+        assert re.fullmatch(r'\s*<svg class="anim-icon" viewBox="0 0 16 16"[^>]*>(<(rect|polygon)[^>]*/>)+</svg>\s*',
+                            body), f"{title}: {body!r}"
+        assert 'fill="currentColor"' in body and 'aria-hidden="true"' in body
+    icons = dict(buttons)
+    assert icons["Play"] != icons["Play backwards"] and icons["First frame"] != icons["Last frame"]
+    assert "font-awesome" not in html.lower() and 'class="fa' not in html
+    assert not re.search(r"(src|href)=[\"'](https?:)?//", html)
+    assert "\u23f8" not in html and "\u23ee" not in html          # no glyphs that need a font
+
+
+def test_animation_frames_are_dense_and_shown_at_the_figure_size():
+    import base64
+    import io
+
+    from PIL import Image
+
+    html = _player(density=2)
+    frames = re.findall(r'data:image/png;base64,([^"]+)"', html)
+    w, h = Image.open(io.BytesIO(base64.b64decode(frames[0]))).size
+    assert (w, h) == (160, 120)                                    # 2 x (2 in x 40 dpi, 1.5 in x 40 dpi)
+    assert re.search(r'<img id="_anim_img\w+" style="width: 80px;', html)
+    assert re.search(r"\.anim-slider \{\s*width: 200px", html)                # the slider spans the picture
+    html = _player(n_frames=2)                                     # automatic: small, so 2x
+    w, _ = Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size
+    assert w == 160
+    html = _player(n_frames=2, budget_mb=1e-4)                     # over the budget: 1x
+    w, _ = Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size
+    assert w == 80
+    with pytest.raises(ValueError, match="density"):
+        _player(density=8)
