@@ -701,3 +701,87 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         "omega": _float_slider(omega, 0.5, 10.0, 0.1, "drive ω (rad/s)"),
     }
     return Explorer(fig, controls, update)
+
+
+# -- driven damped pendulum -----------------------------------------------------------------------
+def explore_driven_pendulum(gamma: float = 1.06, beta: float = 2.356194490192345,
+                            omega0: float = 9.42477796076938, omega: float = 6.283185307179586,
+                            phi0: float = -1.5707963267948966, phi_dot0: float = 0.0,
+                            n_transient: int = 60, n_shown: int = 8, n_section: int = 120) -> Explorer:
+    """Explorer of the driven damped pendulum (:class:`mechanics.DrivenDampedPendulum`).
+
+    Sliders: the drive strength ``gamma`` (relative to gravity), the damping ``beta`` (1/s), the
+    natural and drive frequencies ``omega0``, ``omega`` (rad/s) and the initial state
+    ``(phi0, phi_dot0)`` (rad, rad/s; ``phi`` from the downward vertical). Panels: ``phi(t)`` over the
+    last ``n_shown`` drive periods after ``n_transient`` periods of transient, the same stretch as a
+    phase portrait (``phi`` wrapped to ``[-pi, pi)``), and the stroboscopic section: the state once
+    per drive period for ``n_section`` periods after the transient (one point for period 1, two for
+    period 2, a scattered set for chaos); the measured period is in the title. One integration per
+    move (adaptive DOP853 at ``rtol = 1e-8``, compiled when numba is available), light enough for the
+    browser. Non-positive frequencies or a negative damping show a message. Fixed axes limits, so a
+    move redraws only the curves (``Explorer(blit=True)``).
+    """
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from .pendulums import DrivenDampedPendulum, stroboscopic_period, wrap_angle
+
+    n_transient, n_shown, n_section = int(n_transient), int(n_shown), int(n_section)
+    fig = Figure(figsize=(11.0, 3.6))
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.88, wspace=0.32)
+    axt = fig.add_subplot(1, 3, 1)
+    axp = fig.add_subplot(1, 3, 2)
+    axs = fig.add_subplot(1, 3, 3)
+    line_t = axt.plot([], [], color="C0", lw=1.0, animated=True)[0]
+    axt.set_xlabel("t / T (drive periods)")
+    axt.set_ylabel(r"$\varphi$ (rad)")
+    axt.set_xlim(n_transient, n_transient + n_shown)
+    axt.set_ylim(-2 * np.pi, 2 * np.pi)
+    axt.title.set_animated(True)
+    axt.set_title(" ", fontsize=10)
+    line_p = axp.plot([], [], color="C0", lw=0.8, animated=True)[0]
+    axp.set_xlabel(r"$\varphi$ wrapped (rad)")
+    axp.set_ylabel(r"$\dot\varphi$ (rad/s)")
+    axp.set_xlim(-np.pi, np.pi)
+    axp.set_ylim(-40, 40)
+    axp.set_title("phase portrait", fontsize=10)
+    pts = axs.plot([], [], "o", color="C3", ms=2.5, animated=True)[0]
+    axs.set_xlabel(r"$\varphi$ wrapped (rad)")
+    axs.set_ylabel(r"$\dot\varphi$ (rad/s)")
+    axs.set_xlim(-np.pi, np.pi)
+    axs.set_ylim(-40, 40)
+    axs.title.set_animated(True)
+    axs.set_title(" ", fontsize=10)
+
+    def update(gamma, beta, omega0, omega, phi0, phi_dot0):
+        pend = DrivenDampedPendulum(omega0=omega0, beta=beta, gamma=gamma, omega=omega)
+        T = pend.period
+        t_show = T * np.linspace(n_transient, n_transient + n_shown, 60 * n_shown + 1)
+        t_strobe = pend.stroboscopic_times(n_transient, n_section)
+        t_all = np.union1d(t_show, t_strobe)
+        tr = pend.simulate([phi0, phi_dot0], (0.0, t_all[-1]), t_eval=t_all, rtol=1e-8, atol=1e-8)
+        show = np.isin(t_all, t_show)
+        strobe = tr.y[:, np.isin(t_all, t_strobe)]
+        phi = tr.y[0, show]
+        line_t.set_data(t_all[show] / T, phi - 2 * np.pi * np.round(np.mean(phi) / (2 * np.pi)))
+        wrapped = wrap_angle(phi)
+        wrapped[1:][np.abs(np.diff(wrapped)) > np.pi] = np.nan     # no line across the wrap
+        line_p.set_data(wrapped, tr.y[1, show])
+        pts.set_data(wrap_angle(strobe[0]), strobe[1])
+        p = stroboscopic_period(strobe[:, n_section // 2:], tol=1e-4)
+        axs.set_title(f"stroboscopic section: {'period ' + str(p) if p else 'no period up to ' + str(n_section // 4)}",
+                      fontsize=10)
+        axt.set_title(f"angle after the transient (γ = {gamma:.4f})", fontsize=10)
+
+    controls = {
+        "gamma": _float_slider(gamma, 0.0, 1.6, 0.0005, "γ", fmt=".4f"),
+        "beta": _float_slider(beta, 0.0, 6.0, 0.01, "β (1/s)"),
+        "omega0": _float_slider(omega0, 0.0, 20.0, 0.01, "ω0 (rad/s)"),
+        "omega": _float_slider(omega, 0.0, 20.0, 0.01, "ω (rad/s)"),
+        "phi0": _float_slider(phi0, -3.14, 3.14, 0.01, "φ0 (rad)"),
+        "phi_dot0": _float_slider(phi_dot0, -20.0, 20.0, 0.1, "φ'0 (rad/s)"),
+    }
+    return Explorer(fig, controls, update, blit=True)
+
+
+__all__.append("explore_driven_pendulum")

@@ -179,3 +179,18 @@ def test_invalid_arguments():
         bifurcation_diagram([np.inf], Y0, 1, 1)
     with pytest.raises(ValueError, match="bracket"):
         doubling_threshold(1, 1.07, 1.075)
+
+
+def test_explorer_shows_the_period_and_messages(monkeypatch):
+    from mechanics.widgets import explore_driven_pendulum
+
+    ex = explore_driven_pendulum()
+    assert ex.message.value == "" and ex.n_updates == 1
+    assert ex.figure.axes[2].get_title().endswith("period 1")
+    ex.controls["gamma"].value = 1.078
+    assert ex.figure.axes[2].get_title().endswith("period 2")
+    ex.controls["omega"].value = 0.0
+    assert "omega" in ex.message.value and ex.n_updates == 2
+    monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")   # the browser's path
+    ex.controls["omega"].value = 2 * np.pi
+    assert ex.message.value == "" and ex.figure.axes[2].get_title().endswith("period 2")
