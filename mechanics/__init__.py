@@ -19,7 +19,7 @@ from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrang
 from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
                              driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
                              polar_to_cartesian)
-from .pendulums import (DoublePendulum, DrivenDampedPendulum, SphericalPendulum, bifurcation_diagram,
+from .pendulums import (DoublePendulum, DrivenDampedPendulum, FoucaultPendulum, SphericalPendulum, bifurcation_diagram,
                         double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
                         spherical_pendulum_lagrangian, stroboscopic_period)
 from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
@@ -32,6 +32,7 @@ __version__ = "0.1.0"
 __all__ = [
     "DoublePendulum",
     "DrivenDampedPendulum",
+    "FoucaultPendulum",
     "SphericalPendulum",
     "bifurcation_diagram",
     "doubling_threshold",

@@ -1010,3 +1010,20 @@ def driven_pendulum_ensemble(phi0, v0, gammas, omega0, beta, omega, n_transient,
         run(phi0, v0, gammas, float(omega0), float(beta), float(omega), int(n_transient), int(n_samples),
             int(steps), bool(lyapunov), _drive_table(float(omega), int(steps)), _RK8_A, _RK8_B, samples, lyap)
     return samples, lyap
+
+
+# ===================================================================== Foucault pendulum ==
+def _foucault_rhs_py(t, y, out, p):
+    """``x'' = -w0^2 x + 2 Omega_z y'``, ``y'' = -w0^2 y - 2 Omega_z x'``; ``p = (w0^2, Omega_z)``."""
+    out[0] = y[2]
+    out[1] = y[3]
+    out[2] = -p[0] * y[0] + 2.0 * p[1] * y[3]
+    out[3] = -p[0] * y[1] - 2.0 * p[1] * y[2]
+
+
+_foucault_rhs_kernel = _lazy_kernel(_foucault_rhs_py, lambda: RHS_SIGNATURE)
+
+
+def foucault_rhs():
+    """The Foucault pendulum's ``f(t, y, out, p)``, compiled (numba) or plain Python."""
+    return _foucault_rhs_kernel()

@@ -38,6 +38,7 @@ __all__ = [
     "bifurcation_diagram",
     "stroboscopic_period",
     "doubling_threshold",
+    "FoucaultPendulum",
     "wrap_angle",
 ]
 
@@ -799,3 +800,145 @@ def doubling_threshold(period, gamma_lo, gamma_hi, y0=(-np.pi / 2, 0.0), *, n_tr
                              f"period {per[first]} at gamma = {gs[first]:g}")
         lo, hi = gs[first - 1], gs[first]
     return float(lo), float(hi)
+
+
+# ---------------------------------------------------------------------------------------------
+# Foucault pendulum
+# ---------------------------------------------------------------------------------------------
+
+#: Sidereal rotation rate of the Earth, rad/s.
+EARTH_OMEGA = 7.2921159e-5
+#: Latitude of the Pantheon in Paris, where Foucault hung his 67 m pendulum in 1851, rad.
+PANTHEON_LATITUDE = float(np.radians(48.8462))
+
+
+class FoucaultPendulum:
+    """A small-amplitude pendulum on the rotating Earth.
+
+    Parameters
+    ----------
+    l : float, default 67.0
+        Length, m (> 0); the default is Foucault's pendulum in the Pantheon.
+    g : float, default 9.81
+        Effective gravity at the site (gravitation plus the centrifugal term of the Earth's
+        rotation at the pivot), m/s^2 (> 0).
+    latitude : float, default the Pantheon's 48.846 degrees north (in rad)
+        Geographic latitude in rad, in ``[-pi/2, pi/2]`` (positive north).
+    Omega : float, default 7.2921159e-5
+        The Earth's sidereal rotation rate, rad/s (finite; 0 is a non-rotating Earth).
+
+    Notes
+    -----
+    State ``y = (x, y, x', y')``: the horizontal displacement of the bob from its rest position in m
+    (``x`` east, ``y`` north) and its rates in m/s; local frame east-north-up, rotating with the Earth.
+    In that frame the angular velocity of the Earth is ``Omega (0, cos(latitude), sin(latitude))``,
+    and the equations of motion are, to first order in ``Omega`` and in the amplitude,
+
+        x'' = -omega0^2 x + 2 Omega_z y',    y'' = -omega0^2 y - 2 Omega_z x',
+
+    with ``omega0^2 = g / l`` and ``Omega_z = Omega sin(latitude)``: the horizontal part of the
+    Coriolis acceleration ``-2 Omega x v``. (The centrifugal acceleration is part of the effective
+    ``g``; its variation across the swing, of relative size ``Omega^2 / omega0^2 ~ 1e-8``, is dropped,
+    as is the vertical motion of the bob, second order in the amplitude.) In a frame turning
+    about the vertical at the rate ``-Omega_z`` these equations become those of an isotropic
+    oscillator of frequency ``sqrt(omega0^2 + Omega_z^2)``: the swing plane turns clockwise seen from
+    above at exactly ``Omega_z`` (:attr:`precession_rate`), counter-clockwise in the southern
+    hemisphere.
+    """
+
+    n_state = 4
+
+    def __init__(self, l=67.0, g=9.81, latitude=PANTHEON_LATITUDE, Omega=EARTH_OMEGA):
+        from ._validation import finite, in_range
+        self.l = positive("l", l)
+        self.g = positive("g", g)
+        self.latitude = in_range("latitude", latitude, -np.pi / 2, np.pi / 2)
+        self.Omega = finite("Omega", Omega)
+        from ._compiled import CompiledRHS, foucault_rhs
+        self._rhs = CompiledRHS(self._rhs_reference, foucault_rhs, params=self.params)
+
+    @property
+    def omega0(self) -> float:
+        """Angular frequency ``sqrt(g / l)`` of the pendulum without rotation, rad/s."""
+        return float(np.sqrt(self.g / self.l))
+
+    @property
+    def Omega_z(self) -> float:
+        """Vertical component of the Earth's angular velocity, ``Omega sin(latitude)``, rad/s."""
+        return float(self.Omega * np.sin(self.latitude))
+
+    @property
+    def precession_rate(self) -> float:
+        """Rate at which the swing plane turns, ``Omega sin(latitude)`` in rad/s, positive clockwise seen
+        from above (the northern hemisphere's sense)."""
+        return self.Omega_z
+
+    @property
+    def precession_period(self) -> float:
+        """Time for the swing plane to turn once, ``2 pi / |Omega sin(latitude)|`` in s (inf at the equator)."""
+        r = abs(self.precession_rate)
+        return float(2 * np.pi / r) if r > 0 else float("inf")
+
+    @property
+    def params(self) -> np.ndarray:
+        """``(omega0^2, Omega_z)``, the compiled right-hand side's ``p``."""
+        return np.array([self.g / self.l, self.Omega_z])
+
+    def _rhs_reference(self, t, y):
+        x, yy, vx, vy = y
+        w2, oz = self.g / self.l, self.Omega_z
+        return np.array([vx, vy, -w2 * x + 2 * oz * vy, -w2 * yy - 2 * oz * vx])
+
+    @property
+    def rhs(self):
+        """``rhs(t, y) -> (x', y', x'', y'')`` for ``y = (x, y, x', y')`` (numpy; carries compiled code)."""
+        return self._rhs
+
+    def energy(self, y):
+        """``(x'^2 + y'^2)/2 + omega0^2 (x^2 + y^2)/2`` per unit mass, J/kg; conserved (the Coriolis force does no work)."""
+        y = _states(y, 4)
+        return 0.5 * (y[2] ** 2 + y[3] ** 2) + 0.5 * self.g / self.l * (y[0] ** 2 + y[1] ** 2)
+
+    def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
+        """Integrate from ``y0 = (x, y, x', y')`` (m, m/s); options go to :func:`mechanics.simulate`."""
+        y0 = finite_array("y0", y0, shape=(4,))
+        return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
+
+    def swing_azimuth(self, traj: Trajectory, window: float | None = None):
+        """Direction of the swing plane along a trajectory, one value per window.
+
+        In each window (default: one oscillation period ``2 pi / omega0``) the direction is the major
+        axis of the bob's positions (from their second moments,
+        ``theta = atan2(2 <x y>, <x^2> - <y^2>) / 2``), counter-clockwise from east, unwrapped along
+        time (an axis is defined modulo ``pi``).
+
+        Returns
+        -------
+        t_mid : ndarray
+            Window centres, s.
+        azimuth : ndarray
+            Swing-plane direction, rad, counter-clockwise from east.
+        """
+        w = 2 * np.pi / self.omega0 if window is None else positive("window", window)
+        t, x, y = traj.t, traj.y[0], traj.y[1]
+        edges = np.arange(t[0], t[-1] + 1e-9 * w, w)
+        idx = np.searchsorted(t, edges)
+        t_mid, ang = [], []
+        for a, b in zip(idx[:-1], idx[1:]):
+            if b - a < 8:
+                continue
+            xs, ys = x[a:b], y[a:b]
+            ang.append(0.5 * np.arctan2(2 * np.mean(xs * ys), np.mean(xs * xs) - np.mean(ys * ys)))
+            t_mid.append(0.5 * (t[a] + t[b - 1]))
+        if len(ang) < 2:
+            raise ValueError("the trajectory must span at least two windows with 8 samples each")
+        return np.array(t_mid), 0.5 * np.unwrap(2 * np.array(ang))
+
+    def measured_precession_rate(self, traj: Trajectory, window: float | None = None) -> float:
+        """Precession rate fitted to :meth:`swing_azimuth` (least squares), rad/s, positive clockwise."""
+        t_mid, az = self.swing_azimuth(traj, window)
+        return float(-np.polyfit(t_mid, az, 1)[0])
+
+    def __repr__(self) -> str:
+        return (f"FoucaultPendulum(l={self.l:g}, g={self.g:g}, latitude={self.latitude:g}, "
+                f"Omega={self.Omega:g})")
