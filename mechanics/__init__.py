@@ -23,6 +23,7 @@ from .simple_systems import (CoordinateComparison, central_force_in_two_coordina
                              polar_to_cartesian)
 from .pendulums import (DoublePendulum, DrivenDampedPendulum, FoucaultPendulum, SphericalPendulum, bifurcation_diagram,
                         double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
+                        driven_damped_pendulum_lagrangian,
                         spherical_pendulum_lagrangian, stroboscopic_period)
 from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
                          euler_matrix, free_top_period, inertia_tensor, intermediate_axis_flip_period,
@@ -38,6 +39,7 @@ __all__ = [
     "SphericalPendulum",
     "bifurcation_diagram",
     "doubling_threshold",
+    "driven_damped_pendulum_lagrangian",
     "stroboscopic_period",
     "double_pendulum_accelerations",
     "double_pendulum_lagrangian",

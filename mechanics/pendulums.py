@@ -35,6 +35,7 @@ __all__ = [
     "double_pendulum_lagrangian",
     "double_pendulum_accelerations",
     "DrivenDampedPendulum",
+    "driven_damped_pendulum_lagrangian",
     "bifurcation_diagram",
     "stroboscopic_period",
     "doubling_threshold",
@@ -509,6 +510,25 @@ def _count(name, value, minimum):
     return int(value)
 
 
+@lru_cache(maxsize=None)
+def driven_damped_pendulum_lagrangian() -> LagrangianSystem:
+    """The driven damped pendulum as a :class:`LagrangianSystem` with dissipation and a generalised force.
+
+    ``L = m l^2 phi'^2 / 2 + m g l cos(phi)`` (``phi`` from the downward vertical), Rayleigh
+    dissipation function ``R = beta m l^2 phi'^2`` (friction torque ``-2 beta m l^2 phi'``) and the
+    drive torque ``Q_phi = gamma m g l cos(omega t)`` as a generalised force; parameters
+    ``m, l, g, beta, gamma, omega`` (positive sympy symbols of those names). Divided by ``m l^2``
+    its equation is the one :class:`DrivenDampedPendulum` integrates, with ``omega0^2 = g / l``
+    (checked in the tests).
+    """
+    t = sp.Symbol("t", real=True)
+    m, l, g, beta, gamma, omega = sp.symbols("m l g beta gamma omega", positive=True)
+    phi = sp.Function("phi")(t)
+    L = m * l ** 2 * phi.diff(t) ** 2 / 2 + m * g * l * sp.cos(phi)
+    return LagrangianSystem(L, [phi], t, dissipation=beta * m * l ** 2 * phi.diff(t) ** 2,
+                            forces={phi: gamma * m * g * l * sp.cos(omega * t)})
+
+
 class DrivenDampedPendulum:
     """The sinusoidally driven, linearly damped pendulum.
 
@@ -547,6 +567,11 @@ class DrivenDampedPendulum:
         self.omega0, self.beta, self.gamma, self.omega = _driven_validate(omega0, beta, gamma, omega)
         from ._compiled import CompiledRHS, driven_pendulum_rhs
         self._rhs = CompiledRHS(self._rhs_reference, driven_pendulum_rhs, params=self.params)
+
+    @property
+    def system(self) -> LagrangianSystem:
+        """The symbolic :class:`LagrangianSystem` (:func:`driven_damped_pendulum_lagrangian`)."""
+        return driven_damped_pendulum_lagrangian()
 
     @property
     def params(self) -> np.ndarray:

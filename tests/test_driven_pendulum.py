@@ -12,7 +12,8 @@ from scipy.integrate import solve_ivp
 
 from mechanics import largest_lyapunov
 from mechanics.pendulums import (TAYLOR_BETA, TAYLOR_OMEGA, TAYLOR_OMEGA0, DrivenDampedPendulum,
-                                 bifurcation_diagram, doubling_threshold, stroboscopic_period, wrap_angle)
+                                 bifurcation_diagram, doubling_threshold, driven_damped_pendulum_lagrangian,
+                                 stroboscopic_period, wrap_angle)
 
 Y0 = np.array([-np.pi / 2, 0.0])  # Taylor's start, phi(0) = -pi/2, phi'(0) = 0
 
@@ -34,6 +35,31 @@ def test_defaults_are_taylors_parameters():
     assert (p.omega, p.omega0, p.beta) == (TAYLOR_OMEGA, TAYLOR_OMEGA0, TAYLOR_BETA)
     assert p.omega == pytest.approx(2 * np.pi) and p.omega0 == pytest.approx(1.5 * p.omega)
     assert p.beta == pytest.approx(p.omega0 / 4) and p.period == pytest.approx(1.0)
+
+
+def test_engine_equation_with_dissipation_and_drive_equals_the_class():
+    import sympy as sp
+
+    sysm = driven_damped_pendulum_lagrangian()
+    (phi,) = sysm.coordinates
+    t = sysm.t
+    par = {str(s): s for s in sysm.parameters}
+    m, l, g, beta, gamma, omega = (par[k] for k in ("m", "l", "g", "beta", "gamma", "omega"))
+    w0 = sp.Symbol("omega_0", positive=True)
+    # phi'' from the engine, with g = omega0^2 l, equals the class's equation of motion
+    acc = sysm.accelerations[phi].subs(g, w0 ** 2 * l)
+    expected = -2 * beta * phi.diff(t) - w0 ** 2 * sp.sin(phi) + gamma * w0 ** 2 * sp.cos(omega * t)
+    assert sp.simplify(acc - expected) == 0
+    # the dissipated power is 2 R = 2 beta m l^2 phi'^2 (friction torque -2 beta m l^2 phi')
+    assert sp.simplify(sp.diff(sysm.dissipation, phi.diff(t)) - 2 * beta * m * l ** 2 * phi.diff(t)) == 0
+    # numerically: the engine's compiled rhs equals the class's at random states
+    p = DrivenDampedPendulum(omega0=2.0, beta=0.3, gamma=0.7, omega=1.3)
+    num = sysm.to_numeric({"m": 1.7, "l": 9.81 / 4.0, "g": 9.81, "beta": 0.3, "gamma": 0.7, "omega": 1.3})
+    rng = np.random.default_rng(3)
+    for tt, q, v in rng.uniform(-4, 4, size=(10, 3)):
+        np.testing.assert_allclose(num.rhs(tt, np.array([q, v])), p.rhs(tt, np.array([q, v])), rtol=1e-12,
+                                   atol=1e-12)
+    assert p.system is sysm
 
 
 def test_rhs_is_the_equation_of_motion():
