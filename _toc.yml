@@ -19,6 +19,7 @@ parts:
     numbered: true
     chapters:
       - file: book/03_1_spherical_pendulum
+      - file: book/03_1b_rotating_frames
       - file: book/03_2_double_pendulum
       - file: book/03_3_integrable_vs_chaotic
       - file: book/03_3b_driven_damped_pendulum
