@@ -25,6 +25,8 @@ from .pendulums import (DoublePendulum, DrivenDampedPendulum, FoucaultPendulum, 
                         double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
                         driven_damped_pendulum_lagrangian,
                         spherical_pendulum_lagrangian, stroboscopic_period)
+from .poinsot import (contact_point, herpolhode, invariable_plane_distance, invariable_plane_normal,
+                      symmetric_top_cone_angles)
 from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
                          euler_matrix, free_top_period, inertia_tensor, intermediate_axis_flip_period,
                          principal_axes, solid_torus_inertia, space_angular_velocity, thin_hoop_inertia)
@@ -76,6 +78,11 @@ __all__ = [
     "action_hessian",
     "second_variation_eigenvalues",
     "stationary_path",
+    "contact_point",
+    "herpolhode",
+    "invariable_plane_distance",
+    "invariable_plane_normal",
+    "symmetric_top_cone_angles",
     "FreeRigidBody",
     "body_angular_velocity",
     "cuboid_inertia",
