@@ -14,6 +14,7 @@ parts:
       - file: book/02_4_rigid_body_kinematics
       - file: book/02_5_inertia_tensor
       - file: book/02_6_euler_equations
+      - file: book/02_6b_poinsot
       - file: book/02_7_euler_angles
   - caption: Applications
     numbered: true
