@@ -59,6 +59,7 @@ ALL_EXPLORERS = {
     "explore_double_pendulum": dict(t_max=5.0),
     "explore_coordinates": dict(t_max=10.0),
     "explore_noether": dict(t_max=5.0),
+    "explore_driven_pendulum": dict(n_transient=20, n_section=40),
 }
 
 #: a slider position that the physics rejects, the word the message must contain
@@ -66,6 +67,7 @@ INVALID = {
     "explore_free_rigid_body": ("I3", 4.0, "triangle"),
     "explore_spherical_pendulum": ("l", 0.0, "l"),
     "explore_double_pendulum": ("m1", 0.0, "m1"),
+    "explore_driven_pendulum": ("omega", 0.0, "omega"),
 }
 
 
