@@ -15,13 +15,16 @@ parts:
       - file: book/02_4_rigid_body_kinematics
       - file: book/02_5_inertia_tensor
       - file: book/02_6_euler_equations
+      - file: book/02_6b_poinsot
       - file: book/02_7_euler_angles
   - caption: Applications
     numbered: true
     chapters:
       - file: book/03_1_spherical_pendulum
+      - file: book/03_1b_rotating_frames
       - file: book/03_2_double_pendulum
       - file: book/03_3_integrable_vs_chaotic
+      - file: book/03_3b_driven_damped_pendulum
       - file: book/03_4_free_tops
       - file: book/03_5_heavy_symmetric_top
       - file: book/04_conclusion

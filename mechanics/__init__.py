@@ -25,8 +25,12 @@ from .simple_systems import (CoordinateComparison, central_force_in_two_coordina
                              polar_to_cartesian)
 from .noether import (energy_balance, energy_balance_residual, noether_charge, partial_t, relative_drift,
                       total_derivative)
-from .pendulums import (DoublePendulum, SphericalPendulum, double_pendulum_accelerations,
-                        double_pendulum_lagrangian, spherical_pendulum_lagrangian)
+from .pendulums import (DoublePendulum, DrivenDampedPendulum, FoucaultPendulum, SphericalPendulum, bifurcation_diagram,
+                        double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
+                        driven_damped_pendulum_lagrangian,
+                        spherical_pendulum_lagrangian, stroboscopic_period)
+from .poinsot import (contact_point, herpolhode, invariable_plane_distance, invariable_plane_normal,
+                      symmetric_top_cone_angles)
 from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
                          euler_matrix, free_top_period, inertia_tensor, intermediate_axis_flip_period,
                          principal_axes, solid_torus_inertia, space_angular_velocity, thin_hoop_inertia)
@@ -36,7 +40,13 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DoublePendulum",
+    "DrivenDampedPendulum",
+    "FoucaultPendulum",
     "SphericalPendulum",
+    "bifurcation_diagram",
+    "doubling_threshold",
+    "driven_damped_pendulum_lagrangian",
+    "stroboscopic_period",
     "double_pendulum_accelerations",
     "double_pendulum_lagrangian",
     "spherical_pendulum_lagrangian",
@@ -83,6 +93,11 @@ __all__ = [
     "action_hessian",
     "second_variation_eigenvalues",
     "stationary_path",
+    "contact_point",
+    "herpolhode",
+    "invariable_plane_distance",
+    "invariable_plane_normal",
+    "symmetric_top_cone_angles",
     "FreeRigidBody",
     "body_angular_velocity",
     "cuboid_inertia",

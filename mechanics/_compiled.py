@@ -969,3 +969,208 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "CompiledRHS":
         return _nb.njit(RHS_SIGNATURE, error_model="numpy")(stacked)
 
     return CompiledRHS(reference, build, params=getattr(rhs, "params", None))
+
+
+# ======================================================================= driven pendulum ==
+def _driven_pendulum_rhs_py(t, y, out, p):
+    """``phi'' = -2 beta phi' - omega0^2 sin(phi) + gamma omega0^2 cos(omega t)``; ``p = (omega0, beta, gamma, omega)``."""
+    w2 = p[0] * p[0]
+    out[0] = y[1]
+    out[1] = -2.0 * p[1] * y[1] - w2 * math.sin(y[0]) + p[2] * w2 * math.cos(p[3] * t)
+
+
+_driven_pendulum_rhs_kernel = _lazy_kernel(_driven_pendulum_rhs_py, lambda: RHS_SIGNATURE)
+
+
+def driven_pendulum_rhs():
+    """The driven damped pendulum's ``f(t, y, out, p)``, compiled (numba) or plain Python."""
+    return _driven_pendulum_rhs_kernel()
+
+
+#: The 12-stage explicit Runge-Kutta method of order 8 inside scipy's DOP853 (Dormand-Prince), used
+#: with a fixed step by the driven-pendulum ensemble.
+_RK8_A = np.ascontiguousarray(_dc.A[:_dc.N_STAGES, :_dc.N_STAGES])
+_RK8_B = np.ascontiguousarray(_dc.B)
+_RK8_C = np.ascontiguousarray(_dc.C[:_dc.N_STAGES])
+
+
+def _drive_table(omega, steps):
+    """``cos(omega (s h + c_i h))`` for every step ``s`` of one period and stage ``i``: shape (steps, 12)."""
+    h = 2.0 * math.pi / omega / steps
+    return np.ascontiguousarray(np.cos(omega * h * (np.arange(steps)[:, None] + _RK8_C[None, :])))
+
+
+def _driven_ensemble_py(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
+                        table, A, B, samples, lyap):
+    """Stroboscopic samples (and largest Lyapunov exponents) of many driven damped pendulums.
+
+    Orbit ``k`` has drive strength ``gammas[k]`` and starts at ``(phi0[k], v0[k])`` at ``t = 0``. The
+    integrator is the explicit Runge-Kutta method of order 8 of DOP853 (tableau ``A, B``, 12 stages)
+    with ``steps`` equal steps per drive period ``T = 2 pi / omega``; ``table[s, i]`` is the drive's
+    cosine at stage ``i`` of step ``s`` (the same in every period). ``samples[k, :, j]`` receives
+    ``(phi, phi')`` at ``t_j = (n_transient + j) T``. With ``lyapunov`` a tangent vector is advanced by
+    the same Runge-Kutta method applied to the variational equations (the exact linearisation of the
+    numerical map) and renormalised every period; ``lyap[k]`` is ``sum log(growth) / (n_samples T)``
+    over the sampled periods, in 1/s. Parallel over orbits with numba.
+    """
+    n = gammas.size
+    ns = B.size
+    w2 = omega0 * omega0
+    period = 2.0 * math.pi / omega
+    h = period / steps
+    n_periods = n_transient + n_samples
+    for k in _prange(n):
+        g = gammas[k] * w2
+        kx = np.empty(ns)
+        kv = np.empty(ns)
+        lx = np.empty(ns)
+        lv = np.empty(ns)
+        x = phi0[k]
+        v = v0[k]
+        dx = 0.7071067811865476
+        dv = 0.7071067811865476
+        total = 0.0
+        for m in range(n_periods):
+            if m >= n_transient:
+                samples[k, 0, m - n_transient] = x
+                samples[k, 1, m - n_transient] = v
+            if not lyapunov and m == n_periods - 1:
+                break
+            for s in range(steps):
+                for i in range(ns):
+                    xi = x
+                    vi = v
+                    ex = dx
+                    ev = dv
+                    for j in range(i):
+                        a = h * A[i, j]
+                        xi += a * kx[j]
+                        vi += a * kv[j]
+                        if lyapunov:
+                            ex += a * lx[j]
+                            ev += a * lv[j]
+                    kx[i] = vi
+                    kv[i] = -2.0 * beta * vi - w2 * math.sin(xi) + g * table[s, i]
+                    if lyapunov:
+                        lx[i] = ev
+                        lv[i] = -2.0 * beta * ev - w2 * math.cos(xi) * ex
+                sx = 0.0
+                sv = 0.0
+                tx = 0.0
+                tv = 0.0
+                for i in range(ns):
+                    sx += B[i] * kx[i]
+                    sv += B[i] * kv[i]
+                    if lyapunov:
+                        tx += B[i] * lx[i]
+                        tv += B[i] * lv[i]
+                x += h * sx
+                v += h * sv
+                if lyapunov:
+                    dx += h * tx
+                    dv += h * tv
+            if lyapunov:
+                d = math.sqrt(dx * dx + dv * dv)
+                if m >= n_transient:
+                    total += math.log(d)
+                dx /= d
+                dv /= d
+        lyap[k] = total / (n_samples * period) if lyapunov else np.nan
+
+
+def _driven_ensemble_signature():
+    f8, i8, b1 = _nbt.float64, _nbt.int64, _nbt.boolean
+    return _nbt.void(f8[::1], f8[::1], f8[::1], f8, f8, f8, i8, i8, i8, b1, f8[:, ::1], f8[:, ::1], f8[::1],
+                     f8[:, :, ::1], f8[::1])
+
+
+_driven_ensemble_kernel = _lazy_kernel(_driven_ensemble_py, _driven_ensemble_signature, parallel=True)
+
+
+def _driven_ensemble_numpy(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
+                           table, A, B, samples, lyap):
+    """The same algorithm as :func:`_driven_ensemble_py`, vectorised over the orbits with numpy.
+
+    The path without numba (e.g. in the browser): the same method and step, the stages of all
+    orbits held in arrays of shape ``(12, n)`` (a stage's increments are one matrix product).
+    """
+    ns, n = B.size, gammas.size
+    w2 = omega0 * omega0
+    period = 2.0 * math.pi / omega
+    h = period / steps
+    hA, hB = h * A, h * B
+    g = gammas * w2
+    x = phi0.copy()
+    v = v0.copy()
+    dx = np.full(n, 0.7071067811865476)
+    dv = dx.copy()
+    total = np.zeros(n)
+    n_periods = n_transient + n_samples
+    kx, kv = np.empty((ns, n)), np.empty((ns, n))
+    lx, lv = np.empty((ns, n)), np.empty((ns, n))
+    for m in range(n_periods):
+        if m >= n_transient:
+            samples[:, 0, m - n_transient] = x
+            samples[:, 1, m - n_transient] = v
+        if not lyapunov and m == n_periods - 1:
+            break
+        for s in range(steps):
+            for i in range(ns):
+                a = hA[i, :i]
+                xi = x + a @ kx[:i] if i else x
+                vi = v + a @ kv[:i] if i else v
+                kx[i] = vi
+                kv[i] = -2.0 * beta * vi - w2 * np.sin(xi) + g * table[s, i]
+                if lyapunov:
+                    ex = dx + a @ lx[:i] if i else dx
+                    ev = dv + a @ lv[:i] if i else dv
+                    lx[i] = ev
+                    lv[i] = -2.0 * beta * ev - w2 * np.cos(xi) * ex
+            x = x + hB @ kx
+            v = v + hB @ kv
+            if lyapunov:
+                dx = dx + hB @ lx
+                dv = dv + hB @ lv
+        if lyapunov:
+            d = np.sqrt(dx * dx + dv * dv)
+            if m >= n_transient:
+                total += np.log(d)
+            dx = dx / d
+            dv = dv / d
+    lyap[:] = total / (n_samples * period) if lyapunov else np.nan
+
+
+def driven_pendulum_ensemble(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps,
+                             lyapunov=False, compiled=True):
+    """Run the driven-pendulum ensemble (compiled kernel if ``compiled`` and numba is on, else numpy).
+
+    Returns ``(samples, lyap)``: ``samples`` of shape ``(n, 2, n_samples)``, ``lyap`` of shape ``(n,)``
+    (NaN unless ``lyapunov``). Arguments as in :func:`_driven_ensemble_py`; no validation here.
+    """
+    gammas = np.ascontiguousarray(gammas, dtype=float)
+    phi0 = np.ascontiguousarray(phi0, dtype=float)
+    v0 = np.ascontiguousarray(v0, dtype=float)
+    samples = np.empty((gammas.size, 2, int(n_samples)))
+    lyap = np.empty(gammas.size)
+    run = _driven_ensemble_kernel() if (compiled and numba_enabled()) else _driven_ensemble_numpy
+    if gammas.size:
+        run(phi0, v0, gammas, float(omega0), float(beta), float(omega), int(n_transient), int(n_samples),
+            int(steps), bool(lyapunov), _drive_table(float(omega), int(steps)), _RK8_A, _RK8_B, samples, lyap)
+    return samples, lyap
+
+
+# ===================================================================== Foucault pendulum ==
+def _foucault_rhs_py(t, y, out, p):
+    """``x'' = -w0^2 x + 2 Omega_z y'``, ``y'' = -w0^2 y - 2 Omega_z x'``; ``p = (w0^2, Omega_z)``."""
+    out[0] = y[2]
+    out[1] = y[3]
+    out[2] = -p[0] * y[0] + 2.0 * p[1] * y[3]
+    out[3] = -p[0] * y[1] - 2.0 * p[1] * y[2]
+
+
+_foucault_rhs_kernel = _lazy_kernel(_foucault_rhs_py, lambda: RHS_SIGNATURE)
+
+
+def foucault_rhs():
+    """The Foucault pendulum's ``f(t, y, out, p)``, compiled (numba) or plain Python."""
+    return _foucault_rhs_kernel()
