@@ -877,3 +877,94 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         "omega": _float_slider(omega, 0.5, 10.0, 0.1, "drive ω (rad/s)"),
     }
     return Explorer(fig, controls, update, blit=True)
+
+
+# -- constraints: the bead on a spinning hoop --------------------------------------------------------
+def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: float = 0.0, R: float = 1.0,
+                         g: float = 9.81, t_max: float = 10.0) -> Explorer:
+    """Explorer of the bead on a hoop spun about its vertical diameter (:func:`mechanics.constrained.bead_on_hoop`).
+
+    Sliders: the spin rate ``omega`` (rad/s), the initial angle ``theta0`` from the bottom of the
+    hoop (rad) and rate ``theta_dot0`` (rad/s), and the radius ``R`` (m); mass 1 kg. Panels: the
+    effective potential ``U(theta) = -m g R cos(theta) - m R^2 omega^2 sin^2(theta)/2`` in units of
+    ``m g R``, with its equilibria (filled: stable, open: unstable), the level of the motion's
+    conserved energy function ``h`` and the start of the bead; and ``theta(t)`` wrapped to
+    ``(-pi, pi]``, with the stable equilibria dotted. Above ``omega^2 = g/R`` the bottom turns
+    unstable and two off-axis equilibria ``cos(theta) = g/(R omega^2)`` appear. ``R = 0`` shows a
+    message instead of a figure.
+    """
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from .constrained import bead_on_hoop, hoop_effective_potential, hoop_equilibria
+
+    system = bead_on_hoop()
+    fig = Figure(figsize=(10.0, 3.8), layout="none")   # fixed margins: a layout engine would cost most of each redraw
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.88, wspace=0.25)
+    axu = fig.add_subplot(1, 2, 1)
+    axt = fig.add_subplot(1, 2, 2)
+    th = np.linspace(-np.pi, np.pi, 361)
+    t = np.linspace(0.0, t_max, 800)
+    ticks = ([-np.pi, -np.pi / 2, 0, np.pi / 2, np.pi], ["−π", "−π/2", "0", "π/2", "π"])
+    u_line = axu.plot(th, 0 * th, color="C0", lw=1.5, animated=True)[0]
+    h_line = axu.plot([], [], color="C3", lw=1.0, ls="--", label="level h of the motion", animated=True)[0]
+    stable = axu.plot([], [], "o", color="k", ms=6, label="stable", animated=True)[0]
+    unstable = axu.plot([], [], "o", mfc="white", mec="k", ms=6, label="unstable", animated=True)[0]
+    start = axu.plot([], [], "o", color="C3", ms=5, animated=True)[0]
+    axu.set_xlim(-np.pi, np.pi)
+    axu.set_xticks(*ticks)
+    axu.set_ylim(-1.2, 1.2)
+    axu.set_xlabel(r"$\theta$ (rad, from the bottom)")
+    axu.set_ylabel(r"$U / (m g R)$")
+    axu.legend(loc="lower left", **_LEGEND)
+    axu.title.set_animated(True)
+    axu.set_title(" ", fontsize=10)
+    th_line = axt.plot(t, 0 * t, color="C0", animated=True)[0]
+    eq_lines = axt.plot(t[[0, -1, -1, 0]], [np.nan] * 4, color="0.4", lw=0.8, ls=":", animated=True)[0]
+    axt.set_xlim(0.0, t_max)
+    axt.set_ylim(-1.08 * np.pi, 1.08 * np.pi)
+    axt.set_yticks(*ticks)
+    axt.set_xlabel("t (s)")
+    axt.set_ylabel(r"$\theta$ (rad)")
+    axt.title.set_animated(True)
+    axt.set_title(" ", fontsize=10)
+
+    def update(omega, theta0, theta_dot0, R):
+        eqs = hoop_equilibria(omega, g=g, R=R)          # ValueError for R <= 0
+        scale = g * R                                   # m g R with m = 1 kg
+
+        def U(x):
+            return hoop_effective_potential(x, omega, g=g, R=R) / scale
+
+        Uth = U(th)
+        u_line.set_ydata(Uth)
+        st = [e.theta for e in eqs if e.stable]
+        un = [e.theta for e in eqs if not e.stable] + [-np.pi]     # the top at both ends of the axis
+        stable.set_data(st, U(np.array(st)))
+        unstable.set_data(un, U(np.array(un)))
+        numeric = system.to_numeric({"m": 1.0, "g": g, "R": R, "omega": omega})
+        tr = numeric.simulate([theta0, theta_dot0], (0.0, t_max), t_eval=t, rtol=1e-8, atol=1e-10)
+        h = float(numeric.energy(tr.y[:, 0])) / scale
+        h_line.set_data([-np.pi, np.pi], [h, h])
+        start.set_data([np.angle(np.exp(1j * theta0))], [U(theta0)])
+        fit_limits(axu, Uth.min(), max(Uth.max(), h), pad=0.06, min_fill=0.3)
+        wrapped = np.angle(np.exp(1j * tr.y[0]))
+        wrapped[1:][np.abs(np.diff(wrapped)) > np.pi] = np.nan    # no vertical line where theta wraps
+        th_line.set_ydata(wrapped)
+        eq_lines.set_ydata([st[0], st[0], st[-1], st[-1]])
+        axu.set_title(f"ω = {omega:.2f} rad/s, critical √(g/R) = {np.sqrt(g / R):.2f} rad/s", fontsize=10)
+        if np.abs(tr.y[0]).max() > np.pi:
+            axt.set_title("the bead goes round the hoop", fontsize=10)
+        else:
+            axt.set_title(f"θ between {tr.y[0].min():.2f} and {tr.y[0].max():.2f} rad", fontsize=10)
+
+    controls = {
+        "omega": _float_slider(omega, 0.0, 8.0, 0.05, "ω (rad/s)"),
+        "theta0": _float_slider(theta0, -3.1, 3.1, 0.01, "θ0 (rad)"),
+        "theta_dot0": _float_slider(theta_dot0, -8.0, 8.0, 0.1, "θ̇0 (rad/s)"),
+        "R": _float_slider(R, 0.0, 2.0, 0.05, "R (m)"),
+    }
+    return Explorer(fig, controls, update, blit=True)
+
+
+__all__ += ["explore_bead_on_hoop"]

@@ -69,9 +69,23 @@ INVALID = {
 }
 
 
+def _covered_elsewhere() -> set:
+    """Explorers tested in the other ``tests/test_widgets_*.py`` modules (their ``EXPLORERS``)."""
+    import importlib.util
+    import pathlib
+
+    names = set()
+    for path in sorted(pathlib.Path(__file__).parent.glob("test_widgets_*.py")):
+        spec = importlib.util.spec_from_file_location(f"_covered_{path.stem}", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        names |= set(getattr(module, "EXPLORERS", {}))
+    return names
+
+
 def test_every_explorer_is_covered():
     names = {n for n in widgets.__all__ if n.startswith("explore_")}
-    assert names == set(ALL_EXPLORERS)
+    assert names == set(ALL_EXPLORERS) | _covered_elsewhere()
 
 
 def _nudge(w, k=3):
