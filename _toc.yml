@@ -7,6 +7,7 @@ parts:
     chapters:
       - file: book/02_1_least_action
       - file: book/02_2_lagrange_equations
+      - file: book/02_2b_constraints
       - file: book/02_3_noether
       - file: book/02_3b_hamiltonian
   - caption: Rigid body motion
