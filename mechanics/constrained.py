@@ -9,8 +9,8 @@
   diameter, ``theta`` the bead's angle from the bottom of the hoop:
   :func:`bead_on_hoop` (the Lagrangian system), :func:`hoop_effective_potential` (gravity plus
   the centrifugal term) and :func:`hoop_equilibria` (the bifurcation at ``omega^2 = g/R``).
-* :func:`oscillation_frequency`: the angular frequency of a nearly periodic time series, from
-  its upward crossings of its mean.
+* :func:`oscillation_frequency` (from :mod:`mechanics.oscillations`): the angular frequency of a
+  nearly periodic time series.
 
 SI units, angles in radians. State vectors ``y = (q..., q'...)``: ``(x, y, x', y')`` for the
 Cartesian pendulum, ``(theta, theta')`` for the bead.
@@ -26,6 +26,7 @@ import sympy as sp
 
 from ._validation import finite, finite_array, nonnegative, positive
 from .lagrangian import LagrangianSystem
+from .oscillations import oscillation_frequency
 
 __all__ = ["cartesian_pendulum", "pendulum_tension", "bead_on_hoop", "hoop_effective_potential",
            "HoopEquilibrium", "hoop_equilibria", "oscillation_frequency"]
@@ -128,27 +129,3 @@ def hoop_equilibria(omega: float, *, g: float = 9.81, R: float = 1.0) -> list:
         out += [HoopEquilibrium(-th, w2_off), HoopEquilibrium(th, w2_off)]
     out.append(HoopEquilibrium(float(np.pi), -(g / R + w2)))
     return out
-
-
-def oscillation_frequency(t, x) -> float:
-    """Angular frequency (rad/s) of a nearly periodic signal ``x(t)``.
-
-    The signal minus its mean is crossed upwards at times found by linear interpolation between
-    samples; the frequency is ``2 pi (k - 1) / (t_k - t_1)`` over the ``k`` crossings. Sample
-    densely (tens of samples per period) and over several periods.
-
-    Raises
-    ------
-    ValueError
-        If ``t`` and ``x`` differ in shape, or ``x`` crosses its mean upwards fewer than twice.
-    """
-    t = finite_array("t", t, ndim=1)
-    x = finite_array("x", x, ndim=1)
-    if t.shape != x.shape:
-        raise ValueError(f"t and x must have the same shape, got {t.shape} and {x.shape}")
-    s = x - x.mean()
-    i = np.flatnonzero((s[:-1] < 0) & (s[1:] >= 0))
-    if i.size < 2:
-        raise ValueError(f"x must cross its mean upwards at least twice to define a period, got {i.size}")
-    tc = t[i] - s[i] * (t[i + 1] - t[i]) / (s[i + 1] - s[i])
-    return float(2 * np.pi * (tc.size - 1) / (tc[-1] - tc[0]))
