@@ -968,3 +968,77 @@ def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: fl
 
 
 __all__ += ["explore_bead_on_hoop"]
+
+
+# -- small oscillations: the double pendulum's normal modes ------------------------------------------
+def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.2, mode: int = 1,
+                                  t_max: float = 15.0) -> Explorer:
+    """The double pendulum started on a normal mode: the linear prediction against the full motion.
+
+    Unit lengths, ``m1 = 1`` kg, ``g = 9.81`` m/s^2. Sliders: the mass ratio ``m2/m1``, the
+    amplitude (rad: the largest of the two starting angles) and ``mode``: 1 the slow mode, 2 the
+    fast mode, 3 an equal mixture of both (beats). The pendulum starts at rest on that shape.
+    Panels: ``theta1(t)`` and ``theta2(t)`` of the full nonlinear motion (solid) and of the
+    linearised equations (dashed, :meth:`mechanics.NormalModes.linear_solution`). For small
+    amplitudes the curves coincide; for large ones the full motion is slower and leaves the mode.
+    A zero mass ratio shows a message instead of a figure.
+    """
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from ._validation import positive
+    from .pendulums import DoublePendulum
+
+    fig = Figure(figsize=(10.0, 3.8), layout="none")   # fixed margins: a layout engine would cost most of each redraw
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.14, top=0.88, wspace=0.22)
+    ax1 = fig.add_subplot(1, 2, 1)
+    ax2 = fig.add_subplot(1, 2, 2)
+    t = np.linspace(0.0, t_max, 1200)
+    lines = []
+    for ax, k, name in ((ax1, 0, r"$\theta_1$"), (ax2, 1, r"$\theta_2$")):
+        full = ax.plot(t, 0 * t, color="C0", lw=1.4, label="full equations", animated=True)[0]
+        lin = ax.plot(t, 0 * t, color="C1", lw=1.2, ls="--", label="linearised (normal modes)", animated=True)[0]
+        lines.append((full, lin))
+        ax.set_xlim(0.0, t_max)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(name + " (rad)")
+        ax.title.set_animated(True)
+        ax.set_title(" ", fontsize=10)
+    ax1.legend(loc="lower left", **_LEGEND)
+    ax1.set_ylim(-0.5, 0.5)
+    ax2.set_ylim(-0.5, 0.5)
+    names = {1: "slow mode", 2: "fast mode", 3: "both modes (beats)"}
+
+    def update(mass_ratio, amplitude, mode):
+        positive("mass ratio m2/m1", mass_ratio)
+        positive("amplitude", amplitude)
+        pend = DoublePendulum(m1=1.0, m2=mass_ratio, l1=1.0, l2=1.0, g=9.81)
+        modes = pend.system.normal_modes([0.0, 0.0], pend.parameters)
+        S = modes.shapes
+        shape = S[:, 0] if mode == 1 else (S[:, 1] if mode == 2 else S[:, 0] + S[:, 1])
+        q0 = amplitude * shape / np.abs(shape).max()
+        y0 = np.array([q0[0], q0[1], 0.0, 0.0])
+        tr = pend.simulate(y0, (0.0, t_max), t_eval=t, rtol=1e-9, atol=1e-11)
+        linear = modes.linear_solution(t, y0)
+        top = 0.0
+        for k, (full, lin) in enumerate(lines):
+            full.set_ydata(tr.y[k])
+            lin.set_ydata(linear[k])
+            top = max(top, np.abs(tr.y[k]).max(), np.abs(linear[k]).max())
+        for ax in (ax1, ax2):
+            fit_limits(ax, -top, top, symmetric=True, pad=0.05, min_fill=0.5)
+        w = modes.frequencies
+        ax1.set_title(f"{names[mode]}, m2/m1 = {mass_ratio:.2f}: ω = {w[0]:.3f}, {w[1]:.3f} rad/s", fontsize=10)
+        gap = np.abs(tr.y[:2] - linear[:2]).max()
+        ax2.set_title(f"largest gap between full and linear: {gap:.2g} rad", fontsize=10)
+
+    controls = {
+        "mass_ratio": _float_slider(mass_ratio, 0.0, 3.0, 0.05, "m2/m1"),
+        "amplitude": _float_slider(amplitude, 0.01, 1.5, 0.01, "amplitude (rad)"),
+        "mode": widgets.IntSlider(value=mode, min=1, max=3, step=1, description="mode",
+                                  continuous_update=False),
+    }
+    return Explorer(fig, controls, update, blit=True)
+
+
+__all__ += ["explore_double_pendulum_modes"]

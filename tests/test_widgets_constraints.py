@@ -13,11 +13,13 @@ from mechanics.widgets import render_png
 #: explorer -> keyword arguments of the test (short runs)
 EXPLORERS = {
     "explore_bead_on_hoop": dict(t_max=5.0),
+    "explore_double_pendulum_modes": dict(t_max=5.0),
 }
 
 #: a slider position that the physics rejects, the word the message must contain
 INVALID = {
     "explore_bead_on_hoop": ("R", 0.0, "R"),
+    "explore_double_pendulum_modes": ("mass_ratio", 0.0, "mass ratio"),
 }
 
 
@@ -26,7 +28,10 @@ def _pixels(png: bytes) -> np.ndarray:
 
 
 def _nudge(w, k=3):
-    step = 1 if isinstance(w.value, int) else (w.step or 0.01)
+    if isinstance(w.value, int):
+        k, step = 1, 1
+    else:
+        step = w.step or 0.01
     up = w.value + k * step
     return up if up <= w.max else w.value - k * step
 
@@ -80,3 +85,14 @@ def test_bead_on_hoop_explorer_shows_the_bifurcation():
     ex.controls["omega"].value = 5.0                       # above: the off-axis pair
     th = np.arccos(9.81 / 25.0)
     assert np.allclose(sorted(stable.get_xdata()), [-th, th])
+
+
+def test_modes_explorer_small_amplitude_is_linear_large_is_not():
+    ex = widgets.explore_double_pendulum_modes(t_max=5.0)
+    ex.controls["amplitude"].value = 0.01
+    small = float(ex.figure.axes[1].get_title().split(":")[1].split()[0])
+    ex.controls["amplitude"].value = 1.2
+    large = float(ex.figure.axes[1].get_title().split(":")[1].split()[0])
+    assert small < 1e-5 and large > 0.1
+    full, lin = ex.figure.axes[0].lines[:2]
+    assert abs(full.get_ydata()[0] - lin.get_ydata()[0]) < 1e-12      # same start
