@@ -990,7 +990,10 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
     from .pendulums import DoublePendulum
 
     fig = Figure(figsize=(10.0, 3.8), layout="none")   # fixed margins: a layout engine would cost most of each redraw
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.14, top=0.88, wspace=0.22)
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.14, top=0.84, wspace=0.22)
+    # the key as static text above the panels (a legend inside the axes would sit under the curves)
+    fig.text(0.5, 0.965, "solid: full equations      dashed: linearised equations (normal modes)",
+             ha="center", va="top", fontsize=9)
     ax1 = fig.add_subplot(1, 2, 1)
     ax2 = fig.add_subplot(1, 2, 2)
     t = np.linspace(0.0, t_max, 1200)
@@ -1004,7 +1007,6 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
         ax.set_ylabel(name + " (rad)")
         ax.title.set_animated(True)
         ax.set_title(" ", fontsize=10)
-    ax1.legend(loc="lower left", **_LEGEND)
     ax1.set_ylim(-0.5, 0.5)
     ax2.set_ylim(-0.5, 0.5)
     names = {1: "slow mode", 2: "fast mode", 3: "both modes (beats)"}
