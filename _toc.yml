@@ -10,6 +10,7 @@ parts:
       - file: book/02_2b_constraints
       - file: book/02_3_noether
       - file: book/02_3b_hamiltonian
+      - file: book/02_3c_small_oscillations
   - caption: Rigid body motion
     numbered: true
     chapters:
