@@ -229,6 +229,8 @@ EXPLORERS = {
     "double pendulum": ("explore_double_pendulum", {}),
     "coordinates": ("explore_coordinates", {}),
     "noether": ("explore_noether", {}),
+    "bead on a spinning hoop": ("explore_bead_on_hoop", {}),
+    "double-pendulum modes": ("explore_double_pendulum_modes", {}),
 }
 
 

@@ -978,9 +978,10 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
     Unit lengths, ``m1 = 1`` kg, ``g = 9.81`` m/s^2. Sliders: the mass ratio ``m2/m1``, the
     amplitude (rad: the largest of the two starting angles) and ``mode``: 1 the slow mode, 2 the
     fast mode, 3 an equal mixture of both (beats). The pendulum starts at rest on that shape.
-    Panels: ``theta1(t)`` and ``theta2(t)`` of the full nonlinear motion (solid) and of the
-    linearised equations (dashed, :meth:`mechanics.NormalModes.linear_solution`). For small
-    amplitudes the curves coincide; for large ones the full motion is slower and leaves the mode.
+    Panels: ``theta1(t)`` and ``theta2(t)`` divided by the amplitude, of the full nonlinear motion
+    (solid) and of the linearised equations (dashed, :meth:`mechanics.NormalModes.linear_solution`;
+    divided by the amplitude it does not depend on it). For small amplitudes the curves coincide;
+    for large ones the full motion is slower and leaves the mode.
     A zero mass ratio shows a message instead of a figure.
     """
     import numpy as np
@@ -1004,11 +1005,11 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
         lines.append((full, lin))
         ax.set_xlim(0.0, t_max)
         ax.set_xlabel("t (s)")
-        ax.set_ylabel(name + " (rad)")
+        ax.set_ylabel(name + " / amplitude")
         ax.title.set_animated(True)
         ax.set_title(" ", fontsize=10)
-    ax1.set_ylim(-0.5, 0.5)
-    ax2.set_ylim(-0.5, 0.5)
+    ax1.set_ylim(-1.2, 1.2)
+    ax2.set_ylim(-1.2, 1.2)
     names = {1: "slow mode", 2: "fast mode", 3: "both modes (beats)"}
 
     def update(mass_ratio, amplitude, mode):
@@ -1024,9 +1025,9 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
         linear = modes.linear_solution(t, y0)
         top = 0.0
         for k, (full, lin) in enumerate(lines):
-            full.set_ydata(tr.y[k])
-            lin.set_ydata(linear[k])
-            top = max(top, np.abs(tr.y[k]).max(), np.abs(linear[k]).max())
+            full.set_ydata(tr.y[k] / amplitude)
+            lin.set_ydata(linear[k] / amplitude)
+            top = max(top, np.abs(tr.y[k]).max() / amplitude, np.abs(linear[k]).max() / amplitude)
         for ax in (ax1, ax2):
             fit_limits(ax, -top, top, symmetric=True, pad=0.05, min_fill=0.5)
         w = modes.frequencies
