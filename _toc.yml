@@ -7,8 +7,10 @@ parts:
     chapters:
       - file: book/02_1_least_action
       - file: book/02_2_lagrange_equations
+      - file: book/02_2b_constraints
       - file: book/02_3_noether
       - file: book/02_3b_hamiltonian
+      - file: book/02_3c_small_oscillations
   - caption: Rigid body motion
     numbered: true
     chapters:
