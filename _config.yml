@@ -59,6 +59,8 @@ sphinx:
   local_extensions:
     # alt text on every figure, launch buttons without broken links, offline check of the HTML
     book_html: _ext
+    # the live book: JupyterLite + Pyodide served from the site (BOOK_LIVE=0 skips it)
+    book_live: _ext
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise

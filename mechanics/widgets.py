@@ -701,3 +701,40 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         "omega": _float_slider(omega, 0.5, 10.0, 0.1, "drive ω (rad/s)"),
     }
     return Explorer(fig, controls, update)
+
+
+# --------------------------------------------------------------------------- the live book
+#: Lighter defaults of the explorers when they run in the reader's browser (the live book:
+#: Pyodide, ``sys.platform == "emscripten"``, no numba, a few times slower than a desktop kernel):
+#: a shorter time span, so that a slider move stays interactive. Only defaults change; a value
+#: the caller passes is used as given.
+BROWSER_DEFAULTS = {
+    "explore_double_pendulum": {"t_max": 6.0},
+    "explore_heavy_top": {"t_max": 1.0},
+    "explore_free_rigid_body": {"t_max": 15.0},
+    "explore_spherical_pendulum": {"t_max": 5.0},
+    "explore_coordinates": {"t_max": 10.0},
+    "explore_noether": {"t_max": 10.0},
+}
+
+
+def _use_defaults(namespace: dict, table: Mapping[str, Mapping[str, object]]) -> None:
+    """Replace the default arguments named in ``table`` of the functions in ``namespace``."""
+    import inspect
+
+    for name, values in table.items():
+        func = namespace.get(name)
+        if func is None:
+            continue
+        params = inspect.signature(func).parameters.values()
+        unknown = set(values) - {p.name for p in params}
+        if unknown:
+            raise ValueError(f"BROWSER_DEFAULTS[{name!r}] names no parameter of {name}: {sorted(unknown)}")
+        positional = [p for p in params if p.kind is p.POSITIONAL_OR_KEYWORD and p.default is not p.empty]
+        func.__defaults__ = tuple(values.get(p.name, p.default) for p in positional) or None
+        if func.__kwdefaults__:
+            func.__kwdefaults__ = {k: values.get(k, v) for k, v in func.__kwdefaults__.items()}
+
+
+if __import__("sys").platform == "emscripten":
+    _use_defaults(globals(), BROWSER_DEFAULTS)
