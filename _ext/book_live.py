@@ -69,10 +69,11 @@ SOURCES = {
                    "sha256": "f2b8cbcaae10252b809fbe4d7470db75c09b769a32cbf816d20e5ca6d3c5a79d"},
     "comm": {"registry": "pypi", "package": "comm", "version": "0.2.3",
              "sha256": "c615d91d75f7f04f095b30d1c1711babd43bdc6419c1be9886a85f2f4e489417"},
-    # PyPI: the JupyterLab widget manager (front end of ipywidgets 8) and the Pyodide kernel
+    # PyPI: the JupyterLab widget manager (front end of ipywidgets 8; 3.0.15 is built for
+    # JupyterLab 4.4.1+, which jupyterlite-core 0.6.4 has, 3.0.16 wants 4.4.6) and the Pyodide kernel
     # extension, given to `jupyter lite build` explicitly (not taken from the build environment).
-    "jupyterlab-widgets": {"registry": "pypi", "package": "jupyterlab_widgets", "version": "3.0.16",
-                           "sha256": "45fa36d9c6422cf2559198e4db481aa243c7a32d9926b500781c830c80f7ecf8"},
+    "jupyterlab-widgets": {"registry": "pypi", "package": "jupyterlab_widgets", "version": "3.0.15",
+                           "sha256": "d59023d7d7ef71400d51e6fee9a88867f6e65e10a4201605d2d7f3e8f012a31c"},
     "jupyterlite-pyodide-kernel": {"registry": "pypi", "package": "jupyterlite-pyodide-kernel",
                                    "version": "0.6.1",
                                    "sha256": "d16f2e44dedd60d7a5578cd901a4de1ac34d30c80671abba7ec1ac70a65e2972"},

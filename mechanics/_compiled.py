@@ -68,6 +68,12 @@ except ImportError:  # pragma: no cover
     NUMBA_AVAILABLE = False
 
 
+#: Without numba, call the generated right-hand sides as plain Python instead of the numpy
+#: reference (several times faster per call). On in Pyodide (the live book); elsewhere only with
+#: ``MECHANICS_PLAIN_RHS=1`` (tests of that path on a desktop without numba).
+PLAIN_PYTHON_RHS = sys.platform == "emscripten" or os.environ.get("MECHANICS_PLAIN_RHS", "0").strip() in ("1", "true", "yes")
+
+
 def numba_enabled() -> bool:
     """True if numba is importable and not disabled by ``MECHANICS_DISABLE_NUMBA=1``."""
     return NUMBA_AVAILABLE and os.environ.get("MECHANICS_DISABLE_NUMBA", "0").strip() not in ("1", "true", "yes")
@@ -671,13 +677,48 @@ class CompiledRHS:
         self._build = build
         self._canonical = canonical
         self._compiled = None
+        self._plain = None        # the generated code as plain Python (PLAIN_PYTHON_RHS)
+        self._shape = None        # state shape the reference accepted
         self._canon = None
         self._canon_mode = None
         self._failed = False
         self.build_time = None
 
     def __call__(self, t, y):
+        if PLAIN_PYTHON_RHS and not numba_enabled():
+            dy = self._plain_call(t, y)
+            if dy is not None:
+                return dy
         return self.reference(t, y)
+
+    def _plain_call(self, t, y):
+        """``dy/dt`` from the generated code run as plain Python, or ``None`` (then the reference is used).
+
+        Without numba (Pyodide) the generated source, plain scalar arithmetic, is several times
+        faster than the numpy reference. A failure (an unsupported expression, a singular mass
+        matrix: ``ZeroDivisionError``, a non-finite result) falls back to the reference, which
+        raises its own clear error.
+        """
+        if self._plain is None:
+            try:
+                self._plain = self._build()
+            except Exception:
+                self._plain = False
+        if not self._plain:
+            return None
+        y = np.asarray(y, dtype=float)
+        if y.ndim != 1:
+            return None
+        if self._shape != y.shape:         # the reference checks the shape (and raises) first
+            dy = self.reference(t, y)
+            self._shape = y.shape
+            return dy
+        out = np.empty(y.shape[0])
+        try:
+            self._plain(t, y, out, self.params)
+        except (ZeroDivisionError, IndexError, ValueError, TypeError):
+            return None
+        return out if np.all(np.isfinite(out)) else None
 
     @property
     def compiled(self):

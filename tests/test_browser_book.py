@@ -32,7 +32,7 @@ pytestmark = pytest.mark.browser
 
 BUILD = pathlib.Path(os.environ.get("BOOK_HTML", ROOT / "_build" / "html"))
 EXTRA_PAGES = ["genindex", "search"]  # pages Sphinx makes that readers reach from every page
-SKIP_DIRS = {"_static", "_sources", "_images", "_downloads"}
+SKIP_DIRS = {"_static", "_sources", "_images", "_downloads", "live"}  # live/: JupyterLite (test_browser_live.py)
 CONTROL_TITLES = {"Decrease speed", "First frame", "Previous frame", "Play backwards", "Pause", "Play",
                   "Next frame", "Last frame", "Increase speed"}
 

@@ -1,0 +1,258 @@
+"""The live book in a real browser (headless Chromium), with every request off 127.0.0.1 refused.
+
+The HTML book (``_build/html``, built by ``.ci/run`` just before pytest, live part included; or
+``BOOK_HTML=/path/to/html``) is served from 127.0.0.1. For three chapters the test clicks the
+explorer's "Run this explorer live" button, waits for the working explorer (Python in the page:
+JupyterLite, Pyodide kernel), moves a slider and checks that the figure changed, with no error
+output and no request to another host. A fourth test opens a chapter in the full in-browser
+JupyterLab (``live/lab/``) and runs all its cells. Screenshots before and after the slider move go
+to ``test-artifacts/screenshots/``. Every wait is on a condition, bounded by a timeout.
+
+Without a live part in the build (``BOOK_LIVE=0``) the tests are skipped locally and fail in CI.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import http.server
+import os
+import pathlib
+import threading
+import urllib.parse
+
+import pytest
+
+from browser_helpers import ROOT, offline_browser, screenshot_path, unavailable
+
+pytestmark = pytest.mark.browser
+
+BUILD = pathlib.Path(os.environ.get("BOOK_HTML", ROOT / "_build" / "html"))
+LIVE = BUILD / "live"
+
+#: Bounded waits (ms) on a loaded 2-core machine: a cold start downloads and starts Python.
+LIVE_READY_MS = 300_000
+FIGURE_CHANGE_MS = 60_000
+RUN_ALL_MS = 600_000
+
+#: The one stderr text allowed: matplotlib's notice when it builds its font list in a new kernel.
+HARMLESS_STDERR = ("Matplotlib is building the font cache",)
+
+#: Chapters whose explorer is started live (double pendulum, heavy top, one rigid-body explorer).
+EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
+#: The chapter run cell by cell in the in-browser JupyterLab.
+LAB_CHAPTER = "02_6_euler_equations"
+
+
+class _Handler(http.server.SimpleHTTPRequestHandler):
+    extensions_map = {**http.server.SimpleHTTPRequestHandler.extensions_map,
+                      ".wasm": "application/wasm", ".js": "text/javascript", ".mjs": "text/javascript"}
+
+    def log_message(self, *args):  # quiet
+        pass
+
+
+@contextlib.contextmanager
+def serve(directory: pathlib.Path):
+    """Serve ``directory`` over http on 127.0.0.1 (a free port); yields the base URL."""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Handler, directory=str(directory)))
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+@pytest.fixture(scope="module")
+def site():
+    if not (LIVE / "index.html").exists() or not (LIVE / "static" / "pyodide" / "pyodide-lock.json").exists():
+        unavailable(f"{LIVE} holds no live book (built with BOOK_LIVE=0, or not built: run `jupyter-book build .`)")
+    with serve(BUILD) as base:
+        yield base
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with offline_browser() as b:
+        yield b
+
+
+# --------------------------------------------------------------------------- in-frame helpers
+IMAGE_JS = "() => { const i = document.querySelector('.jp-OutputArea-output .widget-image, " \
+           ".jp-OutputArea-output .jupyter-widgets img'); return i && i.src ? i.src : null; }"
+DIGEST_JS = f"""async () => {{
+  const src = ({IMAGE_JS})();
+  const bytes = new Uint8Array(await (await fetch(src)).arrayBuffer());
+  const hash = await crypto.subtle.digest('SHA-256', bytes);
+  return Array.from(new Uint8Array(hash)).map(b => b.toString(16).padStart(2, '0')).join('');
+}}"""
+OUTPUTS_JS = """() => Array.from(document.querySelectorAll('.jp-OutputArea-output')).map(
+    o => ({mime: o.getAttribute('data-mime-type') || '', text: (o.textContent || '').slice(0, 400)}))"""
+MESSAGE_JS = """() => Array.from(document.querySelectorAll('.widget-html-content'))
+                      .map(e => e.textContent).join(' ').trim()"""
+CHANGED_JS = f"(before) => ({IMAGE_JS})() !== before || ({MESSAGE_JS})().includes('Not possible')"
+
+
+def error_outputs(frame) -> list[str]:
+    """Tracebacks and unexpected stderr in the JupyterLite output areas of ``frame``."""
+    bad = []
+    for out in frame.evaluate(OUTPUTS_JS):
+        if out["mime"] == "application/vnd.jupyter.error" or "Traceback" in out["text"]:
+            bad.append(f"error output: {out['text']}")
+        elif out["mime"] == "application/vnd.jupyter.stderr" and not any(h in out["text"] for h in HARMLESS_STDERR):
+            bad.append(f"stderr output: {out['text']}")
+    return bad
+
+
+def page_errors(errors: list[str], console: list[str]) -> list[str]:
+    """Script errors, without the one the test harness causes.
+
+    The browser of the tests blocks service workers (so that every request goes through the
+    offline filter); JupyterLite's registration then rejects, seen as ``pageerror: undefined``
+    after Playwright's warning "Service Worker registration blocked by Playwright". JupyterLite
+    works without its service worker (it syncs the kernel's files through its contents API).
+    """
+    blocked = any("Service Worker registration blocked by Playwright" in m for m in console)
+    return [e for e in errors if e.startswith(("pageerror", "console.error"))
+            and not (blocked and e == "pageerror: undefined")]
+
+
+def start_explorer(page):
+    """Click the first "Run this explorer live" button; return the explorer's frame."""
+    button = page.locator(".book-live-explorer-bar button").first
+    button.scroll_into_view_if_needed()
+    button.click()
+    handle = page.wait_for_selector("iframe.book-live-frame")
+    frame = handle.content_frame()
+    frame.wait_for_function(f"() => !!({IMAGE_JS})() || document.querySelector('.jp-OutputArea-output"
+                            "[data-mime-type=\"application/vnd.jupyter.error\"]')",
+                            timeout=LIVE_READY_MS, polling=250)
+    return handle, frame
+
+
+def move_slider(frame, key: str = "ArrowRight", presses: int = 1) -> None:
+    handle = frame.locator(".widget-slider .noUi-handle").first
+    handle.scroll_into_view_if_needed()
+    handle.focus()
+    for _ in range(presses):
+        handle.press(key)
+
+
+def check_live_explorer(browser, site: str, chapter: str) -> list[str]:
+    """Open the chapter page, start its explorer live, move a slider; return the problems found."""
+    refused_before = len(browser.refused)
+    with browser.page(width=1300, height=1000) as (page, errors):
+        console = []
+        page.on("console", lambda m: console.append(m.text))
+        page.goto(f"{site}/book/{chapter}.html", wait_until="load")
+        static = page.locator(".book-live-explorer .cell_output").first
+        if page.locator(".book-live-explorer-bar button").count() == 0:
+            return [f"{chapter}: no 'Run this explorer live' button on the page"]
+        handle, frame = start_explorer(page)
+        problems = error_outputs(frame)
+        if problems:
+            return problems
+        if static.count() and static.is_visible():
+            problems.append("the static figure is still shown next to the live explorer")
+        frame.locator(".widget-slider").first.wait_for(state="visible")
+        handle.scroll_into_view_if_needed()
+        page.screenshot(path=str(screenshot_path(f"live_{chapter}_before")))
+        before = frame.evaluate(DIGEST_JS)
+        for key, presses in (("ArrowRight", 1), ("ArrowLeft", 2)):
+            src = frame.evaluate(IMAGE_JS)
+            move_slider(frame, key, presses)
+            frame.wait_for_function(CHANGED_JS, arg=src, timeout=FIGURE_CHANGE_MS, polling=100)
+            if "Not possible" not in frame.evaluate(MESSAGE_JS):
+                break
+        page.screenshot(path=str(screenshot_path(f"live_{chapter}_after")))
+        if frame.evaluate(DIGEST_JS) == before:
+            problems.append(f"moving the slider did not change the figure (message: {frame.evaluate(MESSAGE_JS)!r})")
+        problems += error_outputs(frame)
+        problems += page_errors(errors, console)
+    problems += [f"network request refused: {u}" for u in browser.refused[refused_before:]]
+    return problems
+
+
+@pytest.mark.parametrize("chapter", EXPLORER_CHAPTERS)
+def test_explorer_runs_live(browser, site, chapter):
+    if not (BUILD / "book" / f"{chapter}.html").exists():
+        pytest.fail(f"book/{chapter}.html was not built")
+    problems = check_live_explorer(browser, site, chapter)
+    assert not problems, f"{chapter}:\n  " + "\n  ".join(problems)
+
+
+# --------------------------------------------------------------------------- the full JupyterLab
+FIND_NB = """window.findLiveNotebook = (path) => {
+  const app = window.jupyterapp;
+  if (!app || !app.shell) return null;
+  for (const w of app.shell.widgets('main')) {
+    if (w.context && w.context.path === path && w.content && w.sessionContext) return w;
+  }
+  return null;
+};"""
+NOTEBOOK_READY_JS = """(path) => {
+  const nb = window.findLiveNotebook && window.findLiveNotebook(path);
+  if (!nb || !nb.context.isReady) return false;
+  const kernel = nb.sessionContext.session && nb.sessionContext.session.kernel;
+  return !!kernel && kernel.status === 'idle' && nb.content.widgets.length > 0;
+}"""
+RUN_ALL_JS = """async (path) => {
+  const app = window.jupyterapp;
+  const nb = window.findLiveNotebook(path);
+  app.shell.activateById(nb.id);
+  await app.commands.execute('notebook:clear-all-cell-outputs');
+  app.commands.execute('notebook:run-all-cells');  // not awaited: the test waits on the cells
+  return true;
+}"""
+RUN_STATE_JS = """(path) => {
+  const nb = window.findLiveNotebook(path);
+  const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
+  if (!kernel) return {done: false, errors: [], pending: -1, status: 'no kernel'};
+  const cells = nb.content.widgets.filter(c => c.model.type === 'code');
+  const errors = [];
+  cells.forEach((c, i) => c.model.outputs.toJSON().forEach(o => {
+    if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
+  }));
+  const pending = cells.filter(c => c.model.executionCount === null ||
+                                   c.node.querySelector('.jp-InputPrompt').textContent.includes('*'));
+  return {done: kernel.status === 'idle' && (pending.length === 0 || errors.length > 0),
+          errors, pending: pending.length, cells: cells.length, status: kernel.status};
+}"""
+
+
+def test_chapter_runs_in_jupyterlite(browser, site):
+    """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run."""
+    refused_before = len(browser.refused)
+    path = f"book/{LAB_CHAPTER}.ipynb"
+    with browser.page(width=1400, height=1000) as (page, errors):
+        page.add_init_script(FIND_NB)
+        page.goto(f"{site}/book/{LAB_CHAPTER}.html", wait_until="load")
+        link = page.locator("a.book-live-button").first
+        href = link.get_attribute("href")
+        assert href and urllib.parse.parse_qs(urllib.parse.urlsplit(href).query).get("path") == [path], href
+        with page.context.expect_page() as new_page:
+            link.click()
+        lab = new_page.value
+        lab.add_init_script(FIND_NB)
+        lab.set_default_timeout(LIVE_READY_MS)
+        lab_errors, console = [], []
+        lab.on("pageerror", lambda exc: lab_errors.append(f"pageerror: {exc}"))
+        lab.on("console", lambda m: console.append(m.text))
+        lab.on("console", lambda m: lab_errors.append(f"console.error: {m.text}") if m.type == "error" else None)
+        try:
+            lab.wait_for_load_state("load")
+            if not lab.evaluate("() => typeof window.findLiveNotebook === 'function'"):
+                lab.evaluate(FIND_NB)
+            lab.wait_for_function(NOTEBOOK_READY_JS, arg=path, timeout=LIVE_READY_MS, polling=500)
+            lab.evaluate(RUN_ALL_JS, path)
+            lab.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=500)
+            state = lab.evaluate(RUN_STATE_JS, path)
+            lab.screenshot(path=str(screenshot_path(f"live_lab_{LAB_CHAPTER}")))
+        finally:
+            lab.close()
+    assert state["errors"] == [], f"{path} in JupyterLite: {state['errors']}"
+    assert state["pending"] == 0 and state["cells"] > 0, state
+    assert browser.refused[refused_before:] == [], f"requests off 127.0.0.1: {browser.refused[refused_before:]}"
+    assert not page_errors(errors + lab_errors, console), errors + lab_errors

@@ -1,0 +1,147 @@
+"""The ``mechanics`` wheel of the live book, installed on its own and run as in Pyodide.
+
+The live book ships a wheel of ``mechanics`` built from the repository (``_ext/book_live.py``).
+Pyodide has no numba, cannot start threads or subprocesses and has no compiler. Here the wheel
+is built, installed into a temporary folder (nothing else of the repository on the path), and a
+fresh interpreter imports it with a ``sitecustomize`` that makes ``import numba`` fail and makes
+starting a thread or a subprocess an error. The explorers' lighter browser defaults and the
+plain-Python right-hand sides (what ``sys.platform == "emscripten"`` switches on) are used; an
+explorer is built and its slider callback runs; the plain-Python right-hand side agrees with the
+numpy reference.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import textwrap
+import zipfile
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "_ext"))
+
+import book_live  # noqa: E402
+
+SITECUSTOMIZE = '''
+import importlib.abc, subprocess, sys, threading
+
+class _NoNumba(importlib.abc.MetaPathFinder):
+    """As in Pyodide: numba (and llvmlite) cannot be imported."""
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("numba", "llvmlite"):
+            raise ImportError(f"No module named {name!r} (simulated Pyodide)")
+        return None
+
+sys.meta_path.insert(0, _NoNumba())
+
+def _no_thread(self, *a, **k):
+    raise RuntimeError("threads cannot be started (simulated Pyodide)")
+
+def _no_subprocess(self, *a, **k):
+    raise RuntimeError("subprocesses cannot be started (simulated Pyodide)")
+
+def simulate_pyodide():
+    """From now on starting a thread or a subprocess fails (called after the third-party imports:
+    on this machine matplotlib may ask fontconfig, Pyodide's matplotlib does not)."""
+    threading.Thread.start = _no_thread
+    subprocess.Popen.__init__ = _no_subprocess
+'''
+
+CHECK = '''
+import inspect, json, sys
+import numpy as np
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.figure, scipy.integrate, sympy, ipywidgets, PIL.Image   # third-party, as Pyodide ships them
+import sitecustomize
+sitecustomize.simulate_pyodide()
+try:
+    import numba  # noqa: F401
+    raise SystemExit("numba imported")
+except ImportError:
+    pass
+import mechanics
+from mechanics import _compiled, widgets
+from mechanics import DoublePendulum
+assert not _compiled.NUMBA_AVAILABLE and not _compiled.numba_enabled()
+assert _compiled.PLAIN_PYTHON_RHS
+widgets._use_defaults(vars(widgets), widgets.BROWSER_DEFAULTS)   # what Pyodide does at import
+t_max = inspect.signature(widgets.explore_double_pendulum).parameters["t_max"].default
+explorer = widgets.explore_double_pendulum()
+first = explorer.image.value
+explorer.controls["theta1"].value = 1.0                           # the slider callback
+rhs = DoublePendulum().rhs
+y = np.array([2.3, 1.5, 0.1, -0.2])
+plain, reference = rhs(0.0, y), rhs.reference(0.0, y)
+top = widgets.explore_heavy_top()
+top.controls["theta0"].value = 0.9
+body = widgets.explore_free_rigid_body()
+body.controls["omega2"].value = 1.5
+print(json.dumps({"file": mechanics.__file__, "t_max": t_max, "n_updates": explorer.n_updates,
+                  "message": explorer.message.value, "changed": explorer.image.value != first,
+                  "png": explorer.image.value[:8].hex(), "rhs_diff": float(np.max(np.abs(plain - reference))),
+                  "top": [top.n_updates, top.message.value], "body": [body.n_updates, body.message.value],
+                  "numba_loaded": "numba" in sys.modules}))
+'''
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> pathlib.Path:
+    tmp = tmp_path_factory.mktemp("live-wheel")
+    wheel = book_live.build_mechanics_wheel(tmp / "dist")
+    with zipfile.ZipFile(wheel) as zf:
+        names = zf.namelist()
+    assert "mechanics/__init__.py" in names and "mechanics/widgets.py" in names, names[:20]
+    site = tmp / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--no-index", "--target", str(site),
+                    "--disable-pip-version-check", "-q", str(wheel)], check=True, timeout=300)
+    shim = tmp / "shim"
+    shim.mkdir()
+    (shim / "sitecustomize.py").write_text(textwrap.dedent(SITECUSTOMIZE))
+    return tmp
+
+
+def test_wheel_runs_without_numba_threads_or_subprocesses(installed):
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "MECHANICS_DISABLE_NUMBA")}
+    env.update(PYTHONPATH=os.pathsep.join([str(installed / "shim"), str(installed / "site")]),
+               MECHANICS_PLAIN_RHS="1", MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-c", CHECK], cwd=installed, env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert pathlib.Path(result["file"]).is_relative_to(installed / "site"), result["file"]  # the wheel, not the repo
+    assert not result["numba_loaded"]
+    assert result["t_max"] == 6.0                      # the lighter browser default
+    assert result["n_updates"] == 2 and result["message"] == "" and result["changed"]
+    assert result["png"] == "89504e470d0a1a0a"         # a PNG
+    assert result["rhs_diff"] < 1e-12, result["rhs_diff"]
+    assert result["top"] == [2, ""] and result["body"] == [2, ""], (result["top"], result["body"])
+
+
+def test_site_lockfile_lists_the_wheel_with_its_dependencies(tmp_path):
+    """The Pyodide lockfile entry that makes ``import mechanics`` load numpy, scipy, sympy, ... ."""
+    wheel = book_live.build_mechanics_wheel(tmp_path)
+    entry = book_live._extra_entry("mechanics", wheel, ["mechanics"], ["numpy", "scipy"])
+    assert entry["sha256"] == book_live.sha256_file(wheel) and entry["file_name"] == wheel.name
+    assert json.loads(json.dumps(entry))["imports"] == ["mechanics"]
+
+
+def test_hash_mismatch_is_refused(tmp_path):
+    bad = tmp_path / "numpy-2.0.2-cp312-cp312-pyodide_2024_0_wasm32.whl"
+    bad.write_bytes(b"not the numpy wheel")
+    with pytest.raises(book_live.LiveBuildError, match="refusing"):
+        book_live.check_sha256(bad, "0" * 64, "Pyodide 0.27.7 numpy (official pyodide-lock.json)")
+
+
+def test_explorer_cells_are_found_by_their_call():
+    assert book_live.explorer_code("explore_double_pendulum()") == \
+        "from mechanics.widgets import explore_double_pendulum\nexplore_double_pendulum()"
+    code = book_live.explorer_code("e = explore_action(q_a=1.0)\nassert e.n_updates == 1\ne")
+    assert code.startswith("from mechanics.widgets import explore_action\n")
+    assert book_live.explorer_code("def explore_x(a):\n    return a") is None
+    assert book_live.explorer_code("print('explore')") is None
