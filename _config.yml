@@ -11,6 +11,9 @@ exclude_patterns:
   - "book/errata/*"
   - test-artifacts
   - _ext
+  # fragments included by chapters ({include}), not pages of their own
+  - "book/includes/*"
+  - .live-cache
 
 execute:
   # Notebooks are committed without bulky outputs; the build executes them once and caches.
@@ -38,26 +41,20 @@ html:
   use_edit_page_button: false
   use_issues_button: false
 
-# Where the book's source lives, for the launch buttons. Left empty on purpose: the book has no
-# fixed public home yet, and a made-up URL would give readers broken Binder/Colab links.
+# Where the book's source lives. Left empty on purpose: the book has no fixed public home yet.
 # Whoever hosts the book sets `url` here (a GitHub repository, e.g. https://github.com/ORG/REPO)
-# or sets BOOK_REPOSITORY_URL (and BOOK_REPOSITORY_BRANCH) when building. With no URL the launch
-# buttons are left out (_ext/book_html.py); the download buttons (.ipynb, .md, .pdf) always show.
+# or sets BOOK_REPOSITORY_URL (and BOOK_REPOSITORY_BRANCH) when building; the theme then shows a
+# link to the source (_ext/book_html.py). The download buttons (.ipynb, .md, .pdf) always show.
+# The book runs live in the reader's browser without a server (_ext/book_live.py: JupyterLite
+# with the Pyodide kernel, served from the site); it configures no hosted launch service.
 repository:
   url: ""
   path_to_book: ""
   branch: main
 
-# Binder builds the environment from binder/requirements.txt (the `mechanics` package and its
-# dependencies) and opens the chapter in JupyterLab; Colab opens the notebook from GitHub.
-launch_buttons:
-  notebook_interface: jupyterlab
-  binderhub_url: https://mybinder.org
-  colab_url: https://colab.research.google.com
-
 sphinx:
   local_extensions:
-    # alt text on every figure, launch buttons without broken links, offline check of the HTML
+    # alt text on every figure, no broken source/launch links, offline check of the HTML
     book_html: _ext
     # the live book: JupyterLite + Pyodide served from the site (BOOK_LIVE=0 skips it)
     book_live: _ext

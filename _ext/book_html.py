@@ -19,13 +19,14 @@ drops sphinx-thebe's duplicated script (:func:`tidy_scripts`).
    Font Awesome draws its icons). Every image that relied on a fallback is listed in the build log
    (``book_html: alt text from code for ...``), so chapter authors can replace it
    with a real description.
-2. **Launch buttons without broken links.** Binder and Colab buttons need the URL of
-   the repository that hosts the book. ``_config.yml`` leaves ``repository.url``
-   empty (the book's public home is not fixed yet); whoever hosts the book sets it
-   there or at build time in the environment variable ``BOOK_REPOSITORY_URL``
-   (``BOOK_REPOSITORY_BRANCH`` for the branch). Without a URL the launch buttons
-   are left out, rather than pointing at a repository that does not exist; the
-   download buttons (.ipynb, .md, .pdf) are always there.
+2. **No broken source or launch links.** The theme's repository and launch buttons need
+   the URL of the repository that hosts the book. ``_config.yml`` leaves
+   ``repository.url`` empty (the book's public home is not fixed yet); whoever hosts the
+   book sets it there or at build time in the environment variable ``BOOK_REPOSITORY_URL``
+   (``BOOK_REPOSITORY_BRANCH`` for the branch). Without a URL those buttons are left out,
+   rather than pointing at a repository that does not exist; the download buttons (.ipynb,
+   .md, .pdf) are always there. The book configures no hosted launch service: it runs live
+   in the reader's browser (``book_live.py``).
 3. **Offline check.** After the build, every HTML page and stylesheet of the book is
    scanned for resources loaded from another host (``<script src>``, ``<link href>``,
    ``<img src>``, ``<iframe src>``, CSS ``@import``/``url()``). Each one is a build

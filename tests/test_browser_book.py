@@ -203,7 +203,7 @@ def check_page(browser, url: str, shot: str | None = None) -> list[str]:
                      for e in report["explorers"] if not e["hasFigure"]]
         if report["explorers"] and not report["saysHowToGoLive"]:
             problems.append("the page has explorers but does not say how to get the live sliders "
-                            "(e.g. 'Run this notebook live (JupyterLab or Binder) to move the sliders.')")
+                            "(the live book's 'Run this explorer live' button says it)")
         for img_id in report["animations"]:
             if not img_id:
                 problems.append("an animation without its frame image")
