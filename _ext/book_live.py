@@ -363,7 +363,11 @@ def build_site(notebooks, outdir: pathlib.Path) -> dict:
         for rel, src in notebooks:
             target = contents / rel
             target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, target)
+            nb = json.loads(pathlib.Path(src).read_text(encoding="utf-8"))
+            # the in-browser kernel's name (the chapters name the desktop one, python3)
+            nb.setdefault("metadata", {})["kernelspec"] = {"name": "python", "display_name": "Python (Pyodide)",
+                                                          "language": "python"}
+            target.write_text(json.dumps(nb, indent=1, ensure_ascii=False), encoding="utf-8")
         (lite_dir / "jupyter-lite.json").write_text(json.dumps(lite_config(), indent=1))
         wheels = fetch_pypi(cache, ["jupyterlab-widgets", "jupyterlite-pyodide-kernel"])
         target = outdir / LIVE_DIR

@@ -18,12 +18,15 @@ import functools
 import http.server
 import os
 import pathlib
+import shutil
+import tempfile
 import threading
 import urllib.parse
 
 import pytest
 
-from browser_helpers import ROOT, offline_browser, screenshot_path, unavailable
+from browser_helpers import (CHROMIUM_ARGS, PAGE_TIMEOUT_MS, ROOT, OfflineBrowser, chromium_path, offline_browser,
+                             screenshot_path, unavailable)
 
 pytestmark = pytest.mark.browser
 
@@ -41,7 +44,7 @@ HARMLESS_STDERR = ("Matplotlib is building the font cache",)
 #: Chapters whose explorer is started live (double pendulum, heavy top, one rigid-body explorer).
 EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
 #: The chapter run cell by cell in the in-browser JupyterLab.
-LAB_CHAPTER = "02_6_euler_equations"
+LAB_CHAPTER = "02_5_inertia_tensor"
 
 
 class _Handler(http.server.SimpleHTTPRequestHandler):
@@ -77,6 +80,38 @@ def site():
 def browser():
     with offline_browser() as b:
         yield b
+
+
+#: Offline below the page too: every host name fails to resolve and every connection goes to a
+#: closed proxy, except 127.0.0.1 (so requests a service worker makes cannot reach the network).
+NETWORK_OFF_ARGS = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, EXCLUDE localhost",
+                    "--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=127.0.0.1;localhost"]
+
+
+@contextlib.contextmanager
+def offline_browser_with_service_workers():
+    """Like :func:`browser_helpers.offline_browser`, but JupyterLite may register its service
+    worker (the in-browser JupyterLab gives the kernel its files through it). Requests of pages are
+    still filtered (and refused ones recorded); the network is also off at the browser level."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:  # pragma: no cover
+        unavailable("the Python playwright client is not installed")
+    exe = chromium_path()
+    if exe is None:
+        unavailable("chromium not found (Debian: apt-get install chromium)")
+    profile = tempfile.mkdtemp(prefix="chromium-profile-")
+    try:
+        with sync_playwright() as pw:
+            context = pw.chromium.launch_persistent_context(
+                profile, executable_path=exe, headless=True, args=CHROMIUM_ARGS + NETWORK_OFF_ARGS,
+                timeout=PAGE_TIMEOUT_MS, service_workers="allow")
+            try:
+                yield OfflineBrowser(context)
+            finally:
+                context.close()
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
 
 
 # --------------------------------------------------------------------------- in-frame helpers
@@ -196,7 +231,9 @@ NOTEBOOK_READY_JS = """(path) => {
   const nb = window.findLiveNotebook && window.findLiveNotebook(path);
   if (!nb || !nb.context.isReady) return false;
   const kernel = nb.sessionContext.session && nb.sessionContext.session.kernel;
-  return !!kernel && kernel.status === 'idle' && nb.content.widgets.length > 0;
+  // A JupyterLite kernel reports its status only once it has started: connected is enough here,
+  // the cells queue until it is ready.
+  return !!kernel && kernel.connectionStatus === 'connected' && nb.content.widgets.length > 0;
 }"""
 RUN_ALL_JS = """async (path) => {
   const app = window.jupyterapp;
@@ -222,11 +259,10 @@ RUN_STATE_JS = """(path) => {
 }"""
 
 
-def test_chapter_runs_in_jupyterlite(browser, site):
+def test_chapter_runs_in_jupyterlite(site):
     """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run."""
-    refused_before = len(browser.refused)
     path = f"book/{LAB_CHAPTER}.ipynb"
-    with browser.page(width=1400, height=1000) as (page, errors):
+    with offline_browser_with_service_workers() as browser, browser.page(width=1400, height=1000) as (page, errors):
         page.add_init_script(FIND_NB)
         page.goto(f"{site}/book/{LAB_CHAPTER}.html", wait_until="load")
         link = page.locator("a.book-live-button").first
@@ -252,7 +288,8 @@ def test_chapter_runs_in_jupyterlite(browser, site):
             lab.screenshot(path=str(screenshot_path(f"live_lab_{LAB_CHAPTER}")))
         finally:
             lab.close()
+        refused = list(browser.refused)
     assert state["errors"] == [], f"{path} in JupyterLite: {state['errors']}"
     assert state["pending"] == 0 and state["cells"] > 0, state
-    assert browser.refused[refused_before:] == [], f"requests off 127.0.0.1: {browser.refused[refused_before:]}"
+    assert refused == [], f"requests off 127.0.0.1: {refused}"
     assert not page_errors(errors + lab_errors, console), errors + lab_errors
