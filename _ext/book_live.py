@@ -387,9 +387,14 @@ def build_site(notebooks, outdir: pathlib.Path) -> dict:
 
 
 def on_build_finished(app: Sphinx, exception) -> None:
-    if exception is not None or app.builder.format != "html" or not app.config.book_live:
+    if exception is not None or app.builder.format != "html":
         return
     outdir = pathlib.Path(app.outdir)
+    if not app.config.book_live:
+        if (outdir / LIVE_DIR).exists():  # a live part from an earlier build would not match these pages
+            shutil.rmtree(outdir / LIVE_DIR)
+        logger.info("book_live: BOOK_LIVE=0, the live part of the book is left out")
+        return
     try:
         summary = build_lite(app, outdir)
     except LiveBuildError as exc:

@@ -25,9 +25,74 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from browser_helpers import offline_browser  # noqa: E402
-from test_browser_live import (DIGEST_JS, IMAGE_JS, MESSAGE_JS, error_outputs, move_slider,  # noqa: E402
-                               serve, start_explorer)
+import contextlib  # noqa: E402
+import functools  # noqa: E402
+import http.server  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
+import threading  # noqa: E402
+
+from browser_helpers import CHROMIUM_ARGS, chromium_path  # noqa: E402
+from test_browser_live import (DIGEST_JS, IMAGE_JS, MESSAGE_JS, NETWORK_OFF_ARGS, _Handler,  # noqa: E402
+                               error_outputs, move_slider, start_explorer)
+
+SERVED = {"bytes": 0}
+
+
+class _CountingHandler(_Handler):
+    def copyfile(self, source, outputfile):
+        before = source.tell()
+        super().copyfile(source, outputfile)
+        SERVED["bytes"] += source.tell() - before
+
+
+@contextlib.contextmanager
+def serve(directory: pathlib.Path):
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0),
+                                             functools.partial(_CountingHandler, directory=str(directory)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+class _Browser:
+    def __init__(self, context):
+        self.context = context
+        self.refused = []
+
+    @contextlib.contextmanager
+    def page(self, *, width=1280, height=800):
+        page = self.context.new_page()
+        page.set_viewport_size({"width": width, "height": height})
+        page.set_default_timeout(300_000)
+        errors = []
+        page.on("pageerror", lambda exc: errors.append(f"pageerror: {exc}"))
+        page.on("requestfailed", lambda r: self.refused.append(r.url) if "127.0.0.1" not in r.url else None)
+        try:
+            yield page, errors
+        finally:
+            page.close()
+
+
+@contextlib.contextmanager
+def offline_browser():
+    """Headless Chromium with its own profile, the network off at browser level, the cache on."""
+    from playwright.sync_api import sync_playwright
+    profile = tempfile.mkdtemp(prefix="chromium-bench-")
+    try:
+        with sync_playwright() as pw:
+            context = pw.chromium.launch_persistent_context(
+                profile, executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS + NETWORK_OFF_ARGS,
+                service_workers="block")
+            try:
+                yield _Browser(context)
+            finally:
+                context.close()
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
 
 CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
 GOALS = {"cold_s": 15.0, "warm_s": 5.0, "move_ms": 300.0}
@@ -42,11 +107,9 @@ def site_size(html: pathlib.Path) -> dict:
 
 def one_start(browser, base: str, chapter: str, moves: int) -> dict:
     """Open the chapter, click, wait for the explorer; then ``moves`` slider moves."""
-    received = []
     with browser.page(width=1300, height=1000) as (page, errors):
-        page.on("response", lambda r: received.append(r))
         page.goto(f"{base}/book/{chapter}.html", wait_until="load")
-        received.clear()
+        served0 = SERVED["bytes"]
         t0 = time.perf_counter()
         _, frame = start_explorer(page)
         ready = time.perf_counter() - t0
@@ -63,15 +126,8 @@ def one_start(browser, base: str, chapter: str, moves: int) -> dict:
             if "Not possible" in frame.evaluate(MESSAGE_JS):
                 key = "ArrowLeft" if key == "ArrowRight" else "ArrowRight"
         frame.evaluate(DIGEST_JS)
-        nbytes = 0
-        for r in received:
-            try:
-                length = r.headers.get("content-length")
-                nbytes += int(length) if length and r.status == 200 and not r.from_service_worker else 0
-            except Exception:  # noqa: BLE001 - a response without headers
-                pass
-    return {"ready_s": ready, "moves_ms": [1000 * t for t in times], "errors": bad,
-            "downloaded_MB": nbytes / 1e6, "cached": sum(1 for r in received if r.status == 304)}
+        nbytes = SERVED["bytes"] - served0
+    return {"ready_s": ready, "moves_ms": [1000 * t for t in times], "errors": bad, "downloaded_MB": nbytes / 1e6}
 
 
 def main(argv=None) -> int:
@@ -98,11 +154,11 @@ def main(argv=None) -> int:
     out.write_text(json.dumps(results, indent=1))
     s = results["size"]
     print(f"site {s['site_MB']:.1f} MB (live/ {s['live_MB']:.1f} MB, of which Pyodide and wheels {s['pyodide_MB']:.1f} MB)")
-    print(f"{'chapter':32s} {'cold s':>7s} {'warm s':>7s} {'move ms (median)':>17s} {'cold MB':>8s}  problems")
+    print(f"{'chapter':32s} {'cold s':>7s} {'warm s':>7s} {'move ms (median)':>17s} {'cold MB':>8s} {'warm MB':>8s}  problems")
     for chapter, r in results["chapters"].items():
         problems = r["errors"] + [f"refused {u}" for u in r["refused"]]
         print(f"{chapter:32s} {r['cold_s']:7.1f} {r['warm_s']:7.1f} {r['move_ms_median']:17.0f} "
-              f"{r['cold_downloaded_MB']:8.1f}  {'; '.join(problems) or '-'}")
+              f"{r['cold_downloaded_MB']:8.1f} {r['warm_downloaded_MB']:8.1f}  {'; '.join(problems) or '-'}")
     print(f"goals: cold <= {GOALS['cold_s']:.0f} s, warm <= {GOALS['warm_s']:.0f} s, "
           f"median move <= {GOALS['move_ms']:.0f} ms")
     return 0

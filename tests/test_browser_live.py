@@ -252,8 +252,12 @@ RUN_STATE_JS = """(path) => {
   cells.forEach((c, i) => c.model.outputs.toJSON().forEach(o => {
     if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
   }));
-  const pending = cells.filter(c => c.model.executionCount === null ||
-                                   c.node.querySelector('.jp-InputPrompt').textContent.includes('*'));
+  // (cells outside the window may not be rendered: read the models, the prompt only if drawn)
+  const pending = cells.filter(c => {
+    const prompt = c.node && c.node.querySelector('.jp-InputPrompt');
+    return c.model.executionCount === null || c.model.executionState === 'running' ||
+           (!!prompt && prompt.textContent.includes('*'));
+  });
   return {done: kernel.status === 'idle' && (pending.length === 0 || errors.length > 0),
           errors, pending: pending.length, cells: cells.length, status: kernel.status};
 }"""
