@@ -25,8 +25,8 @@ import urllib.parse
 
 import pytest
 
-from browser_helpers import (CHROMIUM_ARGS, PAGE_TIMEOUT_MS, ROOT, OfflineBrowser, chromium_path, offline_browser,
-                             screenshot_path, unavailable)
+from browser_helpers import (CHROMIUM_ARGS, PAGE_TIMEOUT_MS, ROOT, OfflineBrowser, chromium_path, screenshot_path,
+                             unavailable)
 
 pytestmark = pytest.mark.browser
 
@@ -76,12 +76,6 @@ def site():
         yield base
 
 
-@pytest.fixture(scope="module")
-def browser():
-    with offline_browser() as b:
-        yield b
-
-
 #: Offline below the page too: every host name fails to resolve and every connection goes to a
 #: closed proxy, except 127.0.0.1 (so requests a service worker makes cannot reach the network).
 NETWORK_OFF_ARGS = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, EXCLUDE localhost",
@@ -89,10 +83,15 @@ NETWORK_OFF_ARGS = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, E
 
 
 @contextlib.contextmanager
-def offline_browser_with_service_workers():
-    """Like :func:`browser_helpers.offline_browser`, but JupyterLite may register its service
-    worker (the in-browser JupyterLab gives the kernel its files through it). Requests of pages are
-    still filtered (and refused ones recorded); the network is also off at the browser level."""
+def offline_browsers():
+    """Two headless Chromiums from one Playwright (one per thread is allowed), each with a fresh
+    profile and every request off 127.0.0.1 refused and recorded (:class:`OfflineBrowser`):
+
+    * ``blocked``: service workers blocked, as in ``browser_helpers.offline_browser`` (the explorers);
+    * ``with_sw``: JupyterLite may register its service worker (the in-browser JupyterLab gives the
+      kernel its files through it); since a service worker's own requests may bypass the request
+      filter, the network is also switched off in the browser itself (:data:`NETWORK_OFF_ARGS`).
+    """
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:  # pragma: no cover
@@ -100,18 +99,26 @@ def offline_browser_with_service_workers():
     exe = chromium_path()
     if exe is None:
         unavailable("chromium not found (Debian: apt-get install chromium)")
-    profile = tempfile.mkdtemp(prefix="chromium-profile-")
+    profiles = [tempfile.mkdtemp(prefix="chromium-profile-") for _ in range(2)]
     try:
         with sync_playwright() as pw:
-            context = pw.chromium.launch_persistent_context(
+            contexts = [pw.chromium.launch_persistent_context(
                 profile, executable_path=exe, headless=True, args=CHROMIUM_ARGS + NETWORK_OFF_ARGS,
-                timeout=PAGE_TIMEOUT_MS, service_workers="allow")
+                timeout=PAGE_TIMEOUT_MS, service_workers=mode) for profile, mode in zip(profiles, ("block", "allow"))]
             try:
-                yield OfflineBrowser(context)
+                yield {"blocked": OfflineBrowser(contexts[0]), "with_sw": OfflineBrowser(contexts[1])}
             finally:
-                context.close()
+                for context in contexts:
+                    context.close()
     finally:
-        shutil.rmtree(profile, ignore_errors=True)
+        for profile in profiles:
+            shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def browsers():
+    with offline_browsers() as b:
+        yield b
 
 
 # --------------------------------------------------------------------------- in-frame helpers
@@ -211,10 +218,10 @@ def check_live_explorer(browser, site: str, chapter: str) -> list[str]:
 
 
 @pytest.mark.parametrize("chapter", EXPLORER_CHAPTERS)
-def test_explorer_runs_live(browser, site, chapter):
+def test_explorer_runs_live(browsers, site, chapter):
     if not (BUILD / "book" / f"{chapter}.html").exists():
         pytest.fail(f"book/{chapter}.html was not built")
-    problems = check_live_explorer(browser, site, chapter)
+    problems = check_live_explorer(browsers["blocked"], site, chapter)
     assert not problems, f"{chapter}:\n  " + "\n  ".join(problems)
 
 
@@ -263,10 +270,12 @@ RUN_STATE_JS = """(path) => {
 }"""
 
 
-def test_chapter_runs_in_jupyterlite(site):
+def test_chapter_runs_in_jupyterlite(browsers, site):
     """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run."""
     path = f"book/{LAB_CHAPTER}.ipynb"
-    with offline_browser_with_service_workers() as browser, browser.page(width=1400, height=1000) as (page, errors):
+    browser = browsers["with_sw"]
+    refused_before = len(browser.refused)
+    with browser.page(width=1400, height=1000) as (page, errors):
         page.add_init_script(FIND_NB)
         page.goto(f"{site}/book/{LAB_CHAPTER}.html", wait_until="load")
         link = page.locator("a.book-live-button").first
@@ -292,7 +301,7 @@ def test_chapter_runs_in_jupyterlite(site):
             lab.screenshot(path=str(screenshot_path(f"live_lab_{LAB_CHAPTER}")))
         finally:
             lab.close()
-        refused = list(browser.refused)
+        refused = browser.refused[refused_before:]
     assert state["errors"] == [], f"{path} in JupyterLite: {state['errors']}"
     assert state["pending"] == 0 and state["cells"] > 0, state
     assert refused == [], f"requests off 127.0.0.1: {refused}"
