@@ -412,8 +412,12 @@ def explorer_code(source: str) -> str | None:
     calls = [m.group(1) for m in EXPLORER_CALL.finditer(EXPLORER_DEF.sub("", source))]
     if not calls:
         return None
-    names = ", ".join(dict.fromkeys(calls))
-    return f"from mechanics.widgets import {names}\n{source.strip()}"
+    imported = set(re.findall(r"^\s*from\s+mechanics(?:\.widgets)?\s+import\s+\(?([\w\s,]+)", source, re.MULTILINE))
+    imported = {n.strip() for group in imported for n in group.split(",")}
+    names = [n for n in dict.fromkeys(calls) if n not in imported]
+    if not names:
+        return source.strip()
+    return f"from mechanics.widgets import {', '.join(names)}\n{source.strip()}"
 
 
 def mark_explorer_cells(app: Sphinx, doctree, docname: str) -> None:

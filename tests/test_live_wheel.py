@@ -144,4 +144,6 @@ def test_explorer_cells_are_found_by_their_call():
     code = book_live.explorer_code("e = explore_action(q_a=1.0)\nassert e.n_updates == 1\ne")
     assert code.startswith("from mechanics.widgets import explore_action\n")
     assert book_live.explorer_code("def explore_x(a):\n    return a") is None
+    own = "from mechanics.widgets import explore_heavy_top\n\nexplore_heavy_top()"
+    assert book_live.explorer_code(own) == own          # the cell's own import is enough
     assert book_live.explorer_code("print('explore')") is None
