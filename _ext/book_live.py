@@ -413,7 +413,7 @@ def explorer_code(source: str) -> str | None:
     if not calls:
         return None
     imported = set(re.findall(r"^\s*from\s+mechanics(?:\.widgets)?\s+import\s+\(?([\w\s,]+)", source, re.MULTILINE))
-    imported = {n.strip() for group in imported for n in group.split(",")}
+    imported = {n for group in imported for n in re.split(r"[\s,]+", group) if n}
     names = [n for n in dict.fromkeys(calls) if n not in imported]
     if not names:
         return source.strip()
