@@ -412,8 +412,8 @@ def explorer_code(source: str) -> str | None:
     calls = [m.group(1) for m in EXPLORER_CALL.finditer(EXPLORER_DEF.sub("", source))]
     if not calls:
         return None
-    imported = set(re.findall(r"^\s*from\s+mechanics(?:\.widgets)?\s+import\s+\(?([\w\s,]+)", source, re.MULTILINE))
-    imported = {n for group in imported for n in re.split(r"[\s,]+", group) if n}
+    groups = re.findall(r"^\s*from\s+mechanics(?:\.widgets)?\s+import\s+(\([^)]*\)|[^\n]+)", source, re.MULTILINE)
+    imported = {n for group in groups for n in re.split(r"[\s,()]+", group) if n}
     names = [n for n in dict.fromkeys(calls) if n not in imported]
     if not names:
         return source.strip()

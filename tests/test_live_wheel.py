@@ -146,4 +146,6 @@ def test_explorer_cells_are_found_by_their_call():
     assert book_live.explorer_code("def explore_x(a):\n    return a") is None
     own = "from mechanics.widgets import explore_heavy_top\n\nexplore_heavy_top()"
     assert book_live.explorer_code(own) == own          # the cell's own import is enough
+    other = "from mechanics import simulate\nexplore_noether()"
+    assert book_live.explorer_code(other).startswith("from mechanics.widgets import explore_noether\n")
     assert book_live.explorer_code("print('explore')") is None
