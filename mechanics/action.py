@@ -234,18 +234,24 @@ def _gradient(L2, t, Q):
 
 
 def _hessian_full(L2, t, Q):
-    """d^2 S / dq dq over all samples, point-major ordering, shape (N n, N n)."""
+    """d^2 S / dq dq over all samples, point-major ordering, shape (N n, N n).
+
+    Interval ``k`` contributes ``h_k J_k^T D_k J_k`` to the block of its two samples ``(q_k, q_{k+1})``,
+    with ``J_k = d(qm, v)/d(q_k, q_{k+1}) = [[I/2, I/2], [-I/h_k, I/h_k]]``; all intervals at once.
+    """
     n, N = Q.shape
     tm, qm, v, h = _intervals(t, Q)
     D = _second_derivatives(L2, tm, qm, v)             # (2n, 2n, N-1)
-    I = np.eye(n)
-    H = np.zeros((N * n, N * n))
-    for k in range(N - 1):
-        J = np.block([[0.5 * I, 0.5 * I], [-I / h[k], I / h[k]]])   # d(qm, v)/d(q_k, q_{k+1})
-        local = h[k] * J.T @ D[:, :, k] @ J
-        sl = slice(k * n, (k + 2) * n)
-        H[sl, sl] += local
-    return H
+    Dqq, Dqv, Dvq, Dvv = D[:n, :n], D[:n, n:], D[n:, :n], D[n:, n:]
+    cq = (0.5, 0.5)                                    # d qm / d(q_k, q_{k+1})
+    cv = (-1.0 / h, 1.0 / h)                           # d v / d(q_k, q_{k+1})
+    H = np.zeros((N, n, N, n))
+    k = np.arange(N - 1)
+    for r in (0, 1):
+        for c in (0, 1):
+            block = h * (cq[r] * cq[c] * Dqq + cq[r] * cv[c] * Dqv + cv[r] * cq[c] * Dvq + cv[r] * cv[c] * Dvv)
+            H[k + r, :, k + c, :] += np.moveaxis(block, -1, 0)
+    return H.reshape(N * n, N * n)
 
 
 def action_hessian(lagrangian: Callable, t, q) -> np.ndarray:

@@ -148,6 +148,24 @@ def _persistent_agg_canvas(fig):
         FigureCanvasAgg(fig)
 
 
+def _pixels(canvas):
+    """The Agg canvas's RGBA buffer as a writable (height, width, 4) array (no copy)."""
+    import numpy as np
+
+    return np.asarray(canvas.get_renderer().buffer_rgba())
+
+
+def _slices(box, shape):
+    """Row and column slices of an RGBA buffer of ``shape`` covering the display box ``box``
+    (pixels, origin at the lower left; rounded outwards, clipped to the buffer)."""
+    import math
+
+    height, width = shape[:2]
+    rows = slice(max(0, height - math.ceil(box.y1)), min(height, height - math.floor(box.y0)))
+    cols = slice(max(0, math.floor(box.x0)), min(width, math.ceil(box.x1)))
+    return rows, cols
+
+
 class Explorer:
     """Sliders + a figure made once + a message area.
 
@@ -189,9 +207,10 @@ class Explorer:
         self.figure = figure
         _persistent_agg_canvas(figure)
         self.blit = bool(blit)
-        self._background = None
+        self._state = None                      # background, legends, tight boxes of the current layout
+        self._blank = None                      # the bare figure patch
         self._background_key = None
-        self._backgrounds = {}                  # layout key -> (background, legends), most recent last
+        self._backgrounds = {}                  # layout key -> state, most recent last
         self.controls = dict(controls)
         self._update = update
         self.dpi = dpi
@@ -238,8 +257,89 @@ class Explorer:
                 key.append(tuple(ax.get_zlim()) + (ax.elev, ax.azim))
         return tuple(key)
 
+    @staticmethod
+    def _axes_key(ax):
+        key = tuple(ax.get_xlim()) + tuple(ax.get_ylim())
+        if hasattr(ax, "get_zlim"):
+            key += tuple(ax.get_zlim()) + (ax.elev, ax.azim)
+        return key
+
+    def _static_legends(self, renderer, axes):
+        """(ax, legend, opaque, box) of the visible legends of ``axes``: opaque ones are pasted back
+        from the background after the curves, the others redrawn."""
+        out = []
+        for ax in axes:
+            legend = ax.get_legend()
+            if legend is not None and legend.get_visible():
+                frame = legend.get_frame()
+                opaque = legend.get_frame_on() and frame.get_alpha() in (None, 1.0) \
+                    and frame.get_facecolor()[3] == 1.0
+                box = legend.get_window_extent(renderer).expanded(1.0, 1.0).padded(1.5)
+                out.append((ax, legend, opaque, box))
+        return out
+
+    def _draw_background(self, renderer):
+        """Full draw of the static part; returns the state kept for the layout."""
+        fig, canvas = self.figure, self.figure.canvas
+        canvas.draw()                       # everything except the animated artists
+        renderer = canvas.get_renderer()
+        background = _pixels(canvas).copy()
+        boxes = {ax: ax.get_tightbbox(renderer) for ax in fig.axes}
+        if self._blank is None or self._blank.shape != background.shape:   # the bare figure patch
+            renderer.clear()
+            fig.patch.draw(renderer)
+            self._blank = _pixels(canvas).copy()
+            _pixels(canvas)[...] = background
+        return dict(background=background, legends=self._static_legends(renderer, fig.axes), boxes=boxes,
+                    axes={ax: self._axes_key(ax) for ax in fig.axes}, size=tuple(fig.get_size_inches()))
+
+    def _redraw_axes(self, renderer, state):
+        """The static part after a limit change of some 2-D axes, redrawing only those axes.
+
+        The region of a changed axes (its tight box before and after, ticks and labels included) is
+        cleared to the bare figure and the axes drawn again, without its animated artists. Returns
+        the new state, or None when that is not the same as a full draw: the figure size or a 3-D
+        axes changed, the figure has artists of its own, or the region touches another axes.
+        """
+        from matplotlib.transforms import Bbox
+
+        fig, canvas = self.figure, self.figure.canvas
+        if state is None or tuple(fig.get_size_inches()) != state["size"] or set(fig.axes) != set(state["axes"]):
+            return None
+        changed = [ax for ax in fig.axes if self._axes_key(ax) != state["axes"][ax]]
+        if not changed or any(hasattr(ax, "get_zlim") for ax in changed):
+            return None
+        if any(a.get_visible() for a in fig.get_children() if a is not fig.patch and a not in fig.axes):
+            return None
+        boxes = dict(state["boxes"])
+        regions = []
+        for ax in changed:
+            boxes[ax] = ax.get_tightbbox(renderer)
+            regions.append(Bbox.union([state["boxes"][ax], boxes[ax]]).padded(3.0))
+        for region in regions:
+            for other in fig.axes:
+                if other not in changed and region.overlaps(boxes[other].padded(1.0)):
+                    return None
+        buffer = _pixels(canvas)
+        if buffer.shape != state["background"].shape:
+            return None
+        buffer[...] = state["background"]
+        for region in regions:
+            rows, cols = _slices(region, buffer.shape)
+            buffer[rows, cols] = self._blank[rows, cols]
+        for ax in sorted(changed, key=lambda a: a.get_zorder()):
+            ax.draw(renderer)               # a canvas that is not saving skips animated artists
+        legends = [entry for entry in state["legends"] if entry[0] not in changed]
+        legends += self._static_legends(renderer, changed)
+        return dict(background=_pixels(canvas).copy(), legends=legends, boxes=boxes,
+                    axes={ax: self._axes_key(ax) for ax in fig.axes}, size=state["size"])
+
     def _render_blit(self) -> bytes:
-        """PNG of the figure, redrawing only the animated artists when the layout is unchanged."""
+        """PNG of the figure, redrawing only the animated artists when the layout is unchanged.
+
+        A new layout (axes limits) reuses a background kept for it, else redraws only the 2-D axes
+        whose limits changed (:meth:`_redraw_axes`), else draws the whole static part again.
+        """
         import numpy as np
         from PIL import Image
 
@@ -251,30 +351,21 @@ class Explorer:
         renderer = canvas.get_renderer()
         if key != self._background_key and key in self._backgrounds:
             # a layout seen before (a slider moved back): its background is reused
-            self._background, self._legends = self._backgrounds.pop(key)
-            self._backgrounds[key] = (self._background, self._legends)
-            self._background_key = key
-            canvas.restore_region(self._background)
-        elif self._background is None or key != self._background_key:
-            canvas.draw()                       # everything except the animated artists
-            self._background = canvas.copy_from_bbox(fig.bbox)
-            self._background_key = key
-            # legends with an opaque frame are pasted back from the background after the curves;
-            # others are redrawn
-            self._legends = []
-            for ax in fig.axes:
-                legend = ax.get_legend()
-                if legend is not None and legend.get_visible():
-                    frame = legend.get_frame()
-                    opaque = legend.get_frame_on() and frame.get_alpha() in (None, 1.0) \
-                        and frame.get_facecolor()[3] == 1.0
-                    box = legend.get_window_extent(renderer).expanded(1.0, 1.0).padded(1.5)
-                    self._legends.append((ax, legend, opaque, box))
-            self._backgrounds[key] = (self._background, self._legends)
-            while len(self._backgrounds) > self.MAX_BACKGROUNDS:
-                self._backgrounds.pop(next(iter(self._backgrounds)))
-        else:
-            canvas.restore_region(self._background)
+            self._state = self._backgrounds.pop(key)
+        elif self._state is None or key != self._background_key:
+            state = self._redraw_axes(renderer, self._state)
+            self._state = state if state is not None else self._draw_background(renderer)
+        buffer = _pixels(canvas)
+        if buffer.shape != self._state["background"].shape:      # e.g. a new figure size
+            self._state = self._draw_background(renderer)
+            buffer = _pixels(canvas)
+        buffer[...] = self._state["background"]
+        self._background_key = key
+        self._backgrounds.pop(key, None)
+        self._backgrounds[key] = self._state            # most recent last
+        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
+            self._backgrounds.pop(next(iter(self._backgrounds)))
+        background = self._state["background"]
         for ax in fig.axes:
             if (ax.title.get_animated() and hasattr(ax, "_update_title_position")
                     and ax.yaxis.offsetText.get_visible() and ax.yaxis.offsetText.get_text()):
@@ -284,9 +375,10 @@ class Explorer:
             for artist in ax.get_children():
                 if artist.get_animated() and artist.get_visible():
                     ax.draw_artist(artist)
-        for ax, legend, opaque, box in self._legends:   # keep the legends above the redrawn curves
+        for ax, legend, opaque, box in self._state["legends"]:   # keep the legends above the redrawn curves
             if opaque:
-                canvas.restore_region(self._background, bbox=box.extents, xy=(box.x0, box.y0))
+                rows, cols = _slices(box, buffer.shape)
+                buffer[rows, cols] = background[rows, cols]
             else:
                 ax.draw_artist(legend)
         buf = io.BytesIO()
@@ -460,7 +552,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         fit_limits(ax_S, min(dS.min(), S_amp, 0.0), max(dS.max(), S_amp, 0.0))
         kind = "minimum" if lam > 0 else "saddle"
         ax_path.set_title(f"duration T = {duration:.2f} s", fontsize=10)
-        ax_S.set_title(f"mode {mode}; lowest eigenvalue of $\\delta^2 S$: {lam:.3f} ({kind})", fontsize=10)
+        # plain text, no mathtext: a title with a new number is laid out again on every move
+        ax_S.set_title(f"mode {mode}; lowest eigenvalue of δ²S: {lam:.3f} ({kind})", fontsize=10)
 
     controls = {
         "amplitude": widgets.FloatSlider(value=amplitude, min=-0.5, max=0.5, step=0.01,
