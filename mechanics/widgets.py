@@ -315,10 +315,10 @@ class Explorer:
         regions = []
         for ax in changed:
             boxes[ax] = ax.get_tightbbox(renderer)
-            regions.append(Bbox.union([state["boxes"][ax], boxes[ax]]).padded(3.0))
+            regions.append(Bbox.union([state["boxes"][ax], boxes[ax]]).padded(1.5))   # + antialiasing
         for region in regions:
             for other in fig.axes:
-                if other not in changed and region.overlaps(boxes[other].padded(1.0)):
+                if other not in changed and region.overlaps(boxes[other]):
                     return None
         buffer = _pixels(canvas)
         if buffer.shape != state["background"].shape:
@@ -382,7 +382,8 @@ class Explorer:
             else:
                 ax.draw_artist(legend)
         buf = io.BytesIO()
-        Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buf, format="png", compress_level=1)
+        pixels = buffer if not np.all(buffer[..., 3] == 255) else np.ascontiguousarray(buffer[..., :3])
+        Image.fromarray(pixels).save(buf, format="png", compress_level=1)     # opaque: RGB, a quarter less
         return buf.getvalue()
 
     @property
@@ -687,8 +688,9 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
 
     Sliders: the initial state ``(theta0, phi0, theta_dot0, phi_dot0)`` (rad, rad/s), the length
     ``l`` (m), gravity ``g`` (m/s^2) and the mass ``m`` (kg; it scales E and L_z, not the path). Panels:
-    the 3D path of the bob on its sphere, ``theta(t)`` and ``phi(t)``, and the relative drift of the
-    energy and of ``L_z`` (the accuracy check). ``l = 0`` or ``m = 0`` shows a message instead of a figure.
+    the 3D path of the bob on its sphere in units of ``l`` (so the box stays fixed when ``l`` changes;
+    the shape of the path depends on ``l`` only through ``g / l``), ``theta(t)`` and ``phi(t)``, and the
+    relative drift of the energy and of ``L_z`` (the accuracy check). ``l = 0`` or ``m = 0`` shows a message instead of a figure.
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -703,14 +705,19 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     axe = fig.add_subplot(1, 3, 3)
     t = np.linspace(0.0, t_max, 1500)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    sphere = ax3.plot([], [], [], color="0.85", lw=0.5, animated=True)[0]      # NaN-separated circles
+    X, Y, Z = np.sin(v) * np.cos(u), np.sin(v) * np.sin(u), -np.cos(v)     # the unit sphere, drawn once
+    gaps = np.full((u.shape[0], 1), np.nan)
+    ax3.plot(*(np.hstack([A, gaps]).ravel() for A in (X, Y, Z)), color="0.85", lw=0.5)  # NaN-separated circles
     path = ax3.plot([], [], [], color="C0", lw=1.0, animated=True)[0]
     start = ax3.plot([], [], [], "ko", ms=4, animated=True)[0]
     pivot = ax3.plot([0], [0], [0], "k+", ms=6)[0]
-    ax3.set_xlabel("x (m)")
-    ax3.set_ylabel("y (m)")
-    ax3.set_zlabel("z (m)")
-    ax3.set_title("path of the bob", fontsize=10)
+    for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
+        setter(-1.0, 1.0)
+    ax3.set_box_aspect((1, 1, 1))
+    ax3.set_xlabel("x / l")
+    ax3.set_ylabel("y / l")
+    ax3.set_zlabel("z / l")
+    ax3.set_title("path of the bob (in units of l)", fontsize=10)
     th_line = axa.plot(t, 0 * t, color="C0", label=r"$\theta$", animated=True)[0]
     ph_line = axa.plot(t, 0 * t, color="C3", label=r"$\varphi$", animated=True)[0]
     axa.set_xlabel("t (s)")
@@ -727,22 +734,11 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     axe.set_title("conservation check", fontsize=10)
     del pivot
 
-    l_box = {"set": False}
-
     def update(theta0, phi0, theta_dot0, phi_dot0, l, g, m):
         pend = SphericalPendulum(l=l, g=g, m=m)
         y0 = np.array([theta0, phi0, theta_dot0, phi_dot0])
         tr = pend.simulate(y0, (0.0, t_max), t_eval=t, rtol=1e-9, atol=1e-11)
-        r = pend.positions(tr.y)
-        X, Y, Z = l * np.sin(v) * np.cos(u), l * np.sin(v) * np.sin(u), -l * np.cos(v)
-        gaps = np.full((u.shape[0], 1), np.nan)
-        sphere.set_data_3d(*(np.hstack([A, gaps]).ravel() for A in (X, Y, Z)))
-        box = fit_scale(ax3.get_xlim()[1] if l_box["set"] else 0.0, l)
-        l_box["set"] = True
-        if ax3.get_xlim() != (-box, box):
-            for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-                setter(-box, box)
-            ax3.set_box_aspect((1, 1, 1))
+        r = pend.positions(tr.y) / l
         path.set_data_3d(r[0], r[1], r[2])
         start.set_data_3d([r[0, 0]], [r[1, 0]], [r[2, 0]])
         th_line.set_ydata(tr.y[0])

@@ -177,3 +177,42 @@ def test_a_slider_moved_back_reuses_the_cached_background():
         assert np.mean(np.abs(live - full)) < 0.5
     assert keys[0] == keys[2] and keys[1] == keys[3] and keys[0] != keys[1]
     assert len(ex._backgrounds) <= ex.MAX_BACKGROUNDS
+
+
+#: slider moves that change the limits of one 2-D axes only (a new scale), per explorer
+RESCALING_MOVES = {
+    "explore_action": [("mode", 4), ("mode", 1), ("duration", 7.0)],     # the scale of S; the time axis
+    "explore_double_pendulum": [("l1", 2.5), ("l2", 2.5)],               # the box of the paths
+    "explore_coordinates": [("t_max", 35.0)],                            # the time axis
+    "explore_heavy_top": [("M", 0.6)],                                   # the scale of f(u)
+}
+
+
+@pytest.mark.parametrize("name", sorted(RESCALING_MOVES))
+def test_a_new_scale_of_one_axes_redraws_only_that_axes_and_the_picture_is_right(name, monkeypatch):
+    ex = getattr(widgets, name)(**ALL_EXPLORERS[name])
+    full_draws = []
+    draw = ex._draw_background
+    monkeypatch.setattr(ex, "_draw_background", lambda renderer: full_draws.append(1) or draw(renderer))
+    for key, value in RESCALING_MOVES[name]:
+        before = ex._background_key
+        ex.controls[key].value = value
+        assert ex.message.value == "", (key, ex.message.value)
+        assert ex._background_key != before, f"{key} = {value} does not change a scale"
+        live, full = _pixels(ex.image.value), _pixels(render_png(ex.figure, ex.dpi))
+        assert np.mean(np.abs(live - full)) < 0.5, key
+        assert np.mean(np.any(np.abs(live - full) > 40, axis=-1)) < 0.002, key
+    assert not full_draws, "a limit change of a 2-D axes redrew the whole figure"
+
+
+def test_the_legend_is_pasted_back_at_its_place_over_the_curves():
+    ex = widgets.explore_double_pendulum(t_max=5.0)
+    ax = ex.figure.axes[1]                           # angles: the legend sits over the curves
+    legend = ax.get_legend()
+    assert any(entry[1] is legend and entry[2] for entry in ex._state["legends"])
+    box = legend.get_window_extent(ex.figure.canvas.get_renderer())
+    live, full = _pixels(ex.image.value), _pixels(render_png(ex.figure, ex.dpi))
+    h = live.shape[0]
+    rows = slice(h - int(np.ceil(box.y1)), h - int(np.floor(box.y0)))
+    cols = slice(int(np.floor(box.x0)), int(np.ceil(box.x1)))
+    assert np.mean(np.abs(live[rows, cols] - full[rows, cols])) < 1.0
