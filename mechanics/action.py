@@ -40,7 +40,7 @@ import numbers
 from typing import Callable
 
 import numpy as np
-from scipy.linalg import eigh
+from scipy.linalg import eigvals_banded, eigvalsh_tridiagonal
 from scipy.optimize import root
 
 from ._validation import finite, finite_array
@@ -323,7 +323,19 @@ def second_variation_eigenvalues(lagrangian: Callable, t, q) -> np.ndarray:
     n = H.shape[0] // (t_arr.size - 2)
     h = np.diff(t_arr)
     w = np.repeat(0.5 * (h[:-1] + h[1:]), n)
-    return eigh(H, np.diag(w), eigvals_only=True)
+    # W is diagonal and positive: the same eigenvalues as the symmetric W^-1/2 H W^-1/2, which is
+    # tridiagonal for one coordinate (block tridiagonal otherwise) -- far cheaper than the
+    # generalised dense problem
+    s = 1.0 / np.sqrt(w)
+    C = s[:, None] * H * s[None, :]
+    if n == 1:
+        return eigvalsh_tridiagonal(np.diag(C).copy(), np.diag(C, 1).copy())
+    C = 0.5 * (C + C.T)
+    band = 2 * n - 1                        # block tridiagonal, point-major: |i - j| < 2 n
+    lower = np.zeros((band + 1, C.shape[0]))
+    for d in range(band + 1):
+        lower[d, :C.shape[0] - d] = np.diag(C, -d)
+    return eigvals_banded(lower, lower=True)
 
 
 # -- stationary paths -----------------------------------------------------------------------

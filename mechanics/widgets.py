@@ -491,7 +491,7 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     ``q(duration) = q_b``, found by :func:`mechanics.action.stationary_path` with ``n`` steps.
     Sliders: the perturbation ``amplitude`` (units of ``q``), its ``mode`` number (half-waves on the
     interval, so the end points stay fixed) and the ``duration`` (s). Left: the true and the perturbed
-    path; right: ``S(eps) - S(0)`` of the chosen mode for eps in [-0.5, 0.5] with the current
+    path against ``t / T`` (a fixed axis for every duration ``T``); right: ``S(eps) - S(0)`` of the chosen mode for eps in [-0.5, 0.5] with the current
     amplitude marked. The title gives the lowest eigenvalue of the second variation
     (:func:`mechanics.action.second_variation_eigenvalues`): positive -- the true path is a minimum
     of the action; negative -- a saddle, and some perturbations *lower* the action.
@@ -501,6 +501,7 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     """
     import numpy as np
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     from .action import StationaryPathError, action, second_variation_eigenvalues, stationary_path
 
@@ -511,10 +512,11 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     ax_path, ax_S = fig.subplots(1, 2)
     true_line = ax_path.plot([], [], "k-", lw=2, label=r"stationary path $q^*(t)$", animated=True)[0]
     pert_line = ax_path.plot([], [], "C1--", lw=1.5, label=r"$q^* + \varepsilon\,\eta$", animated=True)[0]
-    ax_path.set_xlabel("t (s)")
+    ax_path.set_xlabel("t / T")
+    ax_path.set_xlim(0.0, 1.0)
     ax_path.set_ylabel("q")
     ax_path.legend(loc="upper left", **_LEGEND)
-    eps = np.linspace(-0.5, 0.5, 41)
+    eps = np.linspace(-0.5, 0.5, 21)          # S(eps) is smooth; the marker is computed exactly
     S_line = ax_S.plot(eps, 0 * eps, "C0-", animated=True)[0]
     S_mark = ax_S.plot([], [], "C1o", ms=7, animated=True)[0]
     ax_S.set_xlim(eps[0] - 0.03, eps[-1] + 0.03)
@@ -524,7 +526,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     ax_S.axvline(0.0, color="0.6", lw=0.8)
     ax_S.set_xlabel(r"perturbation amplitude $\varepsilon$")
     ax_S.set_ylabel(r"$S[q^* + \varepsilon\eta] - S[q^*]$ (J s)")
-    cache = {}
+    ax_S.yaxis.set_major_locator(MaxNLocator(5))    # fewer tick labels to lay out when S changes scale
+    cache = {}                                      # duration -> stationary path, lowest eigenvalue
 
     def solve(duration):
         if duration not in cache:
@@ -532,7 +535,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
                 t, q = stationary_path(lagrangian, q_a, q_b, 0.0, duration, n=n)
             except StationaryPathError as exc:
                 raise ValueError(f"no stationary path for this duration ({exc})") from None
-            cache.clear()
+            if len(cache) >= 256:                   # the slider has 96 positions
+                cache.pop(next(iter(cache)))
             cache[duration] = (t, q, second_variation_eigenvalues(lagrangian, t, q)[0])
         return cache[duration]
 
@@ -541,10 +545,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         eta = np.sin(mode * np.pi * t / duration)
         S0 = action(lagrangian, t, q)
         dS = np.array([action(lagrangian, t, q + e * eta) for e in eps]) - S0
-        true_line.set_data(t, q)
-        pert_line.set_data(t, q + amplitude * eta)
-        fit_limits(ax_path, 0.0, duration, axis="x", pad=0.0, min_fill=0.6)
-        ax_path.set_xlim(0.0, ax_path.get_xlim()[1])
+        true_line.set_data(t / duration, q)
+        pert_line.set_data(t / duration, q + amplitude * eta)
         qs = np.concatenate([q, q + amplitude * eta])
         fit_limits(ax_path, qs.min(), qs.max())
         S_line.set_ydata(dS)
