@@ -26,6 +26,7 @@ import sympy as sp
 
 from ._validation import finite_array, positive
 from .integrate import Trajectory, simulate as _simulate
+from ._compiled import CompiledRHS, compile_rhs, function_source
 from .lagrangian import LagrangianSystem
 
 __all__ = [
@@ -279,6 +280,24 @@ class DoublePendulum:
 # ---------------------------------------------------------------------------------------------
 
 
+_CARTESIAN_BODY = [
+    "g = p[0]", "l = p[1]", "a = p[2]",
+    "x = y[0]", "yy = y[1]", "z = y[2]", "vx = y[3]", "vy = y[4]", "vz = y[5]",
+    "r2 = x * x + yy * yy + z * z",
+    "rv = x * vx + yy * vy + z * vz",
+    "lam = (g * z - (vx * vx + vy * vy + vz * vz) - 2 * a * rv - 0.5 * a * a * (r2 - l * l)) / r2",
+    "out[0] = vx", "out[1] = vy", "out[2] = vz",
+    "out[3] = lam * x", "out[4] = lam * yy", "out[5] = lam * z - g",
+]
+
+
+def _cartesian_kernel():
+    """``f(t, y, out, p)`` of :meth:`SphericalPendulum.cartesian_rhs` with ``p = (g, l, alpha)``, compiled
+    once for all parameter values (and cached on disk)."""
+    source = function_source("_spherical_cartesian_rhs", "t, y, out, p", _CARTESIAN_BODY)
+    return compile_rhs("_spherical_cartesian_rhs", source, lambda: source)
+
+
 class SphericalPendulum:
     """A point mass on a massless rod of length ``l`` free to swing in 3D.
 
@@ -443,9 +462,11 @@ class SphericalPendulum:
         s0 = self.to_cartesian(y0)
         alpha = 0.3 * (np.sqrt(abs(self.g) / self.l) + np.linalg.norm(s0[3:]) / self.l)
 
-        def rhs(t, s):
+        def reference(t, s):
             return self.cartesian_rhs(t, s, alpha)
 
+        # the same equations compiled once (parameters as arguments), for the compiled integrator
+        rhs = CompiledRHS(reference, _cartesian_kernel, params=[self.g, self.l, alpha])
         traj = _simulate(rhs, s0, t_span, t_eval=t_eval, **options)
         y = self.from_cartesian(traj.y, phi_start=y0[1])
         info = dict(traj.info)
