@@ -397,12 +397,14 @@ def main(argv=None):
                 mechanics=mechanics.__version__, quick=args.quick)
     explorers = [r for r in results if "median_ms" in r]
     if explorers:                              # the table of benchmarks/README.md
-        print("\n| explorer | median move | slowest move | CPU median | CPU slowest | full redraw, median | ratio |")
-        print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+        print("\n| explorer | CPU median | CPU slowest | full redraw, CPU median | ratio (CPU) | median move | "
+              "slowest move | full redraw, median | ratio |")
+        print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
         for r in explorers:
             label = r["name"].split("'")[1]
-            print(f"| {label} | {r['median_ms']:.0f} ms | {r['max_ms']:.0f} ms | {r['cpu_median_ms']:.0f} ms | "
-                  f"{r['cpu_max_ms']:.0f} ms | {r['full_median_ms']:.0f} ms | {r['ratio']:.1f}x |")
+            print(f"| {label} | {r['cpu_median_ms']:.0f} ms | {r['cpu_max_ms']:.0f} ms | "
+                  f"{r['full_cpu_median_ms']:.0f} ms | {r['full_cpu_median_ms'] / r['cpu_median_ms']:.1f}x | "
+                  f"{r['median_ms']:.0f} ms | {r['max_ms']:.0f} ms | {r['full_median_ms']:.0f} ms | {r['ratio']:.1f}x |")
     name = "benchmarks.json" if not args.only else f"benchmarks-{'-'.join(sorted(args.only))}.json"
     (out_dir / name).write_text(json.dumps(dict(meta=meta, results=results), indent=2))
     print(f"\nwritten: {out_dir / name}")

@@ -15,7 +15,8 @@ Every explorer follows one pattern, implemented once in :class:`Explorer`:
 * every explorer blits (``Explorer(blit=True)``): the artists a slider changes are
   marked animated and redrawn over a cached background, and the axes limits change
   only when the data leave them or fill too little of them (:func:`fit_limits`), so
-  most moves redraw only the curves. ``benchmarks/run.py`` measures every explorer.
+  most moves redraw only the curves, and a new scale of a 2-D axes redraws only that
+  axes. ``benchmarks/run.py`` measures every explorer.
 """
 
 from __future__ import annotations
@@ -185,7 +186,8 @@ class Explorer:
         ``update`` changes is marked ``set_animated(True)`` (lines, markers, changing titles), and
         that everything else changes only through the axes limits: the static part (axes, ticks,
         labels, legends) is then drawn once and reused until a limit changes, and a move redraws
-        only the animated artists. The static PNG of the book is always a full ``savefig``.
+        only the animated artists. A limit change of 2-D axes redraws only those axes when their
+        region touches no other axes (see ``_redraw_axes``), else the whole static part. The static PNG of the book is always a full ``savefig``.
 
     Attributes
     ----------
