@@ -40,7 +40,7 @@ import numbers
 from typing import Callable
 
 import numpy as np
-from scipy.linalg import eigh
+from scipy.linalg import eigvals_banded, eigvalsh_tridiagonal
 from scipy.optimize import root
 
 from ._validation import finite, finite_array
@@ -234,18 +234,24 @@ def _gradient(L2, t, Q):
 
 
 def _hessian_full(L2, t, Q):
-    """d^2 S / dq dq over all samples, point-major ordering, shape (N n, N n)."""
+    """d^2 S / dq dq over all samples, point-major ordering, shape (N n, N n).
+
+    Interval ``k`` contributes ``h_k J_k^T D_k J_k`` to the block of its two samples ``(q_k, q_{k+1})``,
+    with ``J_k = d(qm, v)/d(q_k, q_{k+1}) = [[I/2, I/2], [-I/h_k, I/h_k]]``; all intervals at once.
+    """
     n, N = Q.shape
     tm, qm, v, h = _intervals(t, Q)
     D = _second_derivatives(L2, tm, qm, v)             # (2n, 2n, N-1)
-    I = np.eye(n)
-    H = np.zeros((N * n, N * n))
-    for k in range(N - 1):
-        J = np.block([[0.5 * I, 0.5 * I], [-I / h[k], I / h[k]]])   # d(qm, v)/d(q_k, q_{k+1})
-        local = h[k] * J.T @ D[:, :, k] @ J
-        sl = slice(k * n, (k + 2) * n)
-        H[sl, sl] += local
-    return H
+    Dqq, Dqv, Dvq, Dvv = D[:n, :n], D[:n, n:], D[n:, :n], D[n:, n:]
+    cq = (0.5, 0.5)                                    # d qm / d(q_k, q_{k+1})
+    cv = (-1.0 / h, 1.0 / h)                           # d v / d(q_k, q_{k+1})
+    H = np.zeros((N, n, N, n))
+    k = np.arange(N - 1)
+    for r in (0, 1):
+        for c in (0, 1):
+            block = h * (cq[r] * cq[c] * Dqq + cq[r] * cv[c] * Dqv + cv[r] * cq[c] * Dvq + cv[r] * cv[c] * Dvv)
+            H[k + r, :, k + c, :] += np.moveaxis(block, -1, 0)
+    return H.reshape(N * n, N * n)
 
 
 def action_hessian(lagrangian: Callable, t, q) -> np.ndarray:
@@ -317,7 +323,19 @@ def second_variation_eigenvalues(lagrangian: Callable, t, q) -> np.ndarray:
     n = H.shape[0] // (t_arr.size - 2)
     h = np.diff(t_arr)
     w = np.repeat(0.5 * (h[:-1] + h[1:]), n)
-    return eigh(H, np.diag(w), eigvals_only=True)
+    # W is diagonal and positive: the same eigenvalues as the symmetric W^-1/2 H W^-1/2, which is
+    # tridiagonal for one coordinate (block tridiagonal otherwise) -- far cheaper than the
+    # generalised dense problem
+    s = 1.0 / np.sqrt(w)
+    C = s[:, None] * H * s[None, :]
+    if n == 1:
+        return eigvalsh_tridiagonal(np.diag(C).copy(), np.diag(C, 1).copy())
+    C = 0.5 * (C + C.T)
+    band = 2 * n - 1                        # block tridiagonal, point-major: |i - j| < 2 n
+    lower = np.zeros((band + 1, C.shape[0]))
+    for d in range(band + 1):
+        lower[d, :C.shape[0] - d] = np.diag(C, -d)
+    return eigvals_banded(lower, lower=True)
 
 
 # -- stationary paths -----------------------------------------------------------------------

@@ -15,7 +15,8 @@ Every explorer follows one pattern, implemented once in :class:`Explorer`:
 * every explorer blits (``Explorer(blit=True)``): the artists a slider changes are
   marked animated and redrawn over a cached background, and the axes limits change
   only when the data leave them or fill too little of them (:func:`fit_limits`), so
-  most moves redraw only the curves. ``benchmarks/run.py`` measures every explorer.
+  most moves redraw only the curves, and a new scale of a 2-D axes redraws only that
+  axes. ``benchmarks/run.py`` measures every explorer.
 """
 
 from __future__ import annotations
@@ -148,6 +149,24 @@ def _persistent_agg_canvas(fig):
         FigureCanvasAgg(fig)
 
 
+def _pixels(canvas):
+    """The Agg canvas's RGBA buffer as a writable (height, width, 4) array (no copy)."""
+    import numpy as np
+
+    return np.asarray(canvas.get_renderer().buffer_rgba())
+
+
+def _slices(box, shape):
+    """Row and column slices of an RGBA buffer of ``shape`` covering the display box ``box``
+    (pixels, origin at the lower left; rounded outwards, clipped to the buffer)."""
+    import math
+
+    height, width = shape[:2]
+    rows = slice(max(0, height - math.ceil(box.y1)), min(height, height - math.floor(box.y0)))
+    cols = slice(max(0, math.floor(box.x0)), min(width, math.ceil(box.x1)))
+    return rows, cols
+
+
 class Explorer:
     """Sliders + a figure made once + a message area.
 
@@ -167,7 +186,8 @@ class Explorer:
         ``update`` changes is marked ``set_animated(True)`` (lines, markers, changing titles), and
         that everything else changes only through the axes limits: the static part (axes, ticks,
         labels, legends) is then drawn once and reused until a limit changes, and a move redraws
-        only the animated artists. The static PNG of the book is always a full ``savefig``.
+        only the animated artists. A limit change of 2-D axes redraws only those axes when their
+        region touches no other axes (see ``_redraw_axes``), else the whole static part. The static PNG of the book is always a full ``savefig``.
 
     Attributes
     ----------
@@ -189,9 +209,10 @@ class Explorer:
         self.figure = figure
         _persistent_agg_canvas(figure)
         self.blit = bool(blit)
-        self._background = None
+        self._state = None                      # background, legends, tight boxes of the current layout
+        self._blank = None                      # the bare figure patch
         self._background_key = None
-        self._backgrounds = {}                  # layout key -> (background, legends), most recent last
+        self._backgrounds = {}                  # layout key -> state, most recent last
         self.controls = dict(controls)
         self._update = update
         self.dpi = dpi
@@ -238,8 +259,89 @@ class Explorer:
                 key.append(tuple(ax.get_zlim()) + (ax.elev, ax.azim))
         return tuple(key)
 
+    @staticmethod
+    def _axes_key(ax):
+        key = tuple(ax.get_xlim()) + tuple(ax.get_ylim())
+        if hasattr(ax, "get_zlim"):
+            key += tuple(ax.get_zlim()) + (ax.elev, ax.azim)
+        return key
+
+    def _static_legends(self, renderer, axes):
+        """(ax, legend, opaque, box) of the visible legends of ``axes``: opaque ones are pasted back
+        from the background after the curves, the others redrawn."""
+        out = []
+        for ax in axes:
+            legend = ax.get_legend()
+            if legend is not None and legend.get_visible():
+                frame = legend.get_frame()
+                opaque = legend.get_frame_on() and frame.get_alpha() in (None, 1.0) \
+                    and frame.get_facecolor()[3] == 1.0
+                box = legend.get_window_extent(renderer).expanded(1.0, 1.0).padded(1.5)
+                out.append((ax, legend, opaque, box))
+        return out
+
+    def _draw_background(self, renderer):
+        """Full draw of the static part; returns the state kept for the layout."""
+        fig, canvas = self.figure, self.figure.canvas
+        canvas.draw()                       # everything except the animated artists
+        renderer = canvas.get_renderer()
+        background = _pixels(canvas).copy()
+        boxes = {ax: ax.get_tightbbox(renderer) for ax in fig.axes}
+        if self._blank is None or self._blank.shape != background.shape:   # the bare figure patch
+            renderer.clear()
+            fig.patch.draw(renderer)
+            self._blank = _pixels(canvas).copy()
+            _pixels(canvas)[...] = background
+        return dict(background=background, legends=self._static_legends(renderer, fig.axes), boxes=boxes,
+                    axes={ax: self._axes_key(ax) for ax in fig.axes}, size=tuple(fig.get_size_inches()))
+
+    def _redraw_axes(self, renderer, state):
+        """The static part after a limit change of some 2-D axes, redrawing only those axes.
+
+        The region of a changed axes (its tight box before and after, ticks and labels included) is
+        cleared to the bare figure and the axes drawn again, without its animated artists. Returns
+        the new state, or None when that is not the same as a full draw: the figure size or a 3-D
+        axes changed, the figure has artists of its own, or the region touches another axes.
+        """
+        from matplotlib.transforms import Bbox
+
+        fig, canvas = self.figure, self.figure.canvas
+        if state is None or tuple(fig.get_size_inches()) != state["size"] or set(fig.axes) != set(state["axes"]):
+            return None
+        changed = [ax for ax in fig.axes if self._axes_key(ax) != state["axes"][ax]]
+        if not changed or any(hasattr(ax, "get_zlim") for ax in changed):
+            return None
+        if any(a.get_visible() for a in fig.get_children() if a is not fig.patch and a not in fig.axes):
+            return None
+        boxes = dict(state["boxes"])
+        regions = []
+        for ax in changed:
+            boxes[ax] = ax.get_tightbbox(renderer)
+            regions.append(Bbox.union([state["boxes"][ax], boxes[ax]]).padded(1.5))   # + antialiasing
+        for region in regions:
+            for other in fig.axes:
+                if other not in changed and region.overlaps(boxes[other]):
+                    return None
+        buffer = _pixels(canvas)
+        if buffer.shape != state["background"].shape:
+            return None
+        buffer[...] = state["background"]
+        for region in regions:
+            rows, cols = _slices(region, buffer.shape)
+            buffer[rows, cols] = self._blank[rows, cols]
+        for ax in sorted(changed, key=lambda a: a.get_zorder()):
+            ax.draw(renderer)               # a canvas that is not saving skips animated artists
+        legends = [entry for entry in state["legends"] if entry[0] not in changed]
+        legends += self._static_legends(renderer, changed)
+        return dict(background=_pixels(canvas).copy(), legends=legends, boxes=boxes,
+                    axes={ax: self._axes_key(ax) for ax in fig.axes}, size=state["size"])
+
     def _render_blit(self) -> bytes:
-        """PNG of the figure, redrawing only the animated artists when the layout is unchanged."""
+        """PNG of the figure, redrawing only the animated artists when the layout is unchanged.
+
+        A new layout (axes limits) reuses a background kept for it, else redraws only the 2-D axes
+        whose limits changed (:meth:`_redraw_axes`), else draws the whole static part again.
+        """
         import numpy as np
         from PIL import Image
 
@@ -251,30 +353,21 @@ class Explorer:
         renderer = canvas.get_renderer()
         if key != self._background_key and key in self._backgrounds:
             # a layout seen before (a slider moved back): its background is reused
-            self._background, self._legends = self._backgrounds.pop(key)
-            self._backgrounds[key] = (self._background, self._legends)
-            self._background_key = key
-            canvas.restore_region(self._background)
-        elif self._background is None or key != self._background_key:
-            canvas.draw()                       # everything except the animated artists
-            self._background = canvas.copy_from_bbox(fig.bbox)
-            self._background_key = key
-            # legends with an opaque frame are pasted back from the background after the curves;
-            # others are redrawn
-            self._legends = []
-            for ax in fig.axes:
-                legend = ax.get_legend()
-                if legend is not None and legend.get_visible():
-                    frame = legend.get_frame()
-                    opaque = legend.get_frame_on() and frame.get_alpha() in (None, 1.0) \
-                        and frame.get_facecolor()[3] == 1.0
-                    box = legend.get_window_extent(renderer).expanded(1.0, 1.0).padded(1.5)
-                    self._legends.append((ax, legend, opaque, box))
-            self._backgrounds[key] = (self._background, self._legends)
-            while len(self._backgrounds) > self.MAX_BACKGROUNDS:
-                self._backgrounds.pop(next(iter(self._backgrounds)))
-        else:
-            canvas.restore_region(self._background)
+            self._state = self._backgrounds.pop(key)
+        elif self._state is None or key != self._background_key:
+            state = self._redraw_axes(renderer, self._state)
+            self._state = state if state is not None else self._draw_background(renderer)
+        buffer = _pixels(canvas)
+        if buffer.shape != self._state["background"].shape:      # e.g. a new figure size
+            self._state = self._draw_background(renderer)
+            buffer = _pixels(canvas)
+        buffer[...] = self._state["background"]
+        self._background_key = key
+        self._backgrounds.pop(key, None)
+        self._backgrounds[key] = self._state            # most recent last
+        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
+            self._backgrounds.pop(next(iter(self._backgrounds)))
+        background = self._state["background"]
         for ax in fig.axes:
             if (ax.title.get_animated() and hasattr(ax, "_update_title_position")
                     and ax.yaxis.offsetText.get_visible() and ax.yaxis.offsetText.get_text()):
@@ -284,13 +377,15 @@ class Explorer:
             for artist in ax.get_children():
                 if artist.get_animated() and artist.get_visible():
                     ax.draw_artist(artist)
-        for ax, legend, opaque, box in self._legends:   # keep the legends above the redrawn curves
+        for ax, legend, opaque, box in self._state["legends"]:   # keep the legends above the redrawn curves
             if opaque:
-                canvas.restore_region(self._background, bbox=box.extents, xy=(box.x0, box.y0))
+                rows, cols = _slices(box, buffer.shape)
+                buffer[rows, cols] = background[rows, cols]
             else:
                 ax.draw_artist(legend)
         buf = io.BytesIO()
-        Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buf, format="png", compress_level=1)
+        pixels = buffer if not np.all(buffer[..., 3] == 255) else np.ascontiguousarray(buffer[..., :3])
+        Image.fromarray(pixels).save(buf, format="png", compress_level=1)     # opaque: RGB, a quarter less
         return buf.getvalue()
 
     @property
@@ -398,7 +493,7 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     ``q(duration) = q_b``, found by :func:`mechanics.action.stationary_path` with ``n`` steps.
     Sliders: the perturbation ``amplitude`` (units of ``q``), its ``mode`` number (half-waves on the
     interval, so the end points stay fixed) and the ``duration`` (s). Left: the true and the perturbed
-    path; right: ``S(eps) - S(0)`` of the chosen mode for eps in [-0.5, 0.5] with the current
+    path against ``t / T`` (a fixed axis for every duration ``T``); right: ``S(eps) - S(0)`` of the chosen mode for eps in [-0.5, 0.5] with the current
     amplitude marked. The title gives the lowest eigenvalue of the second variation
     (:func:`mechanics.action.second_variation_eigenvalues`): positive -- the true path is a minimum
     of the action; negative -- a saddle, and some perturbations *lower* the action.
@@ -408,6 +503,7 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     """
     import numpy as np
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     from .action import StationaryPathError, action, second_variation_eigenvalues, stationary_path
 
@@ -418,10 +514,11 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     ax_path, ax_S = fig.subplots(1, 2)
     true_line = ax_path.plot([], [], "k-", lw=2, label=r"stationary path $q^*(t)$", animated=True)[0]
     pert_line = ax_path.plot([], [], "C1--", lw=1.5, label=r"$q^* + \varepsilon\,\eta$", animated=True)[0]
-    ax_path.set_xlabel("t (s)")
+    ax_path.set_xlabel("t / T")
+    ax_path.set_xlim(0.0, 1.0)
     ax_path.set_ylabel("q")
     ax_path.legend(loc="upper left", **_LEGEND)
-    eps = np.linspace(-0.5, 0.5, 41)
+    eps = np.linspace(-0.5, 0.5, 21)          # S(eps) is smooth; the marker is computed exactly
     S_line = ax_S.plot(eps, 0 * eps, "C0-", animated=True)[0]
     S_mark = ax_S.plot([], [], "C1o", ms=7, animated=True)[0]
     ax_S.set_xlim(eps[0] - 0.03, eps[-1] + 0.03)
@@ -431,7 +528,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     ax_S.axvline(0.0, color="0.6", lw=0.8)
     ax_S.set_xlabel(r"perturbation amplitude $\varepsilon$")
     ax_S.set_ylabel(r"$S[q^* + \varepsilon\eta] - S[q^*]$ (J s)")
-    cache = {}
+    ax_S.yaxis.set_major_locator(MaxNLocator(5))    # fewer tick labels to lay out when S changes scale
+    cache = {}                                      # duration -> stationary path, lowest eigenvalue
 
     def solve(duration):
         if duration not in cache:
@@ -439,7 +537,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
                 t, q = stationary_path(lagrangian, q_a, q_b, 0.0, duration, n=n)
             except StationaryPathError as exc:
                 raise ValueError(f"no stationary path for this duration ({exc})") from None
-            cache.clear()
+            if len(cache) >= 256:                   # the slider has 96 positions
+                cache.pop(next(iter(cache)))
             cache[duration] = (t, q, second_variation_eigenvalues(lagrangian, t, q)[0])
         return cache[duration]
 
@@ -448,10 +547,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         eta = np.sin(mode * np.pi * t / duration)
         S0 = action(lagrangian, t, q)
         dS = np.array([action(lagrangian, t, q + e * eta) for e in eps]) - S0
-        true_line.set_data(t, q)
-        pert_line.set_data(t, q + amplitude * eta)
-        fit_limits(ax_path, 0.0, duration, axis="x", pad=0.0, min_fill=0.6)
-        ax_path.set_xlim(0.0, ax_path.get_xlim()[1])
+        true_line.set_data(t / duration, q)
+        pert_line.set_data(t / duration, q + amplitude * eta)
         qs = np.concatenate([q, q + amplitude * eta])
         fit_limits(ax_path, qs.min(), qs.max())
         S_line.set_ydata(dS)
@@ -460,7 +557,8 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
         fit_limits(ax_S, min(dS.min(), S_amp, 0.0), max(dS.max(), S_amp, 0.0))
         kind = "minimum" if lam > 0 else "saddle"
         ax_path.set_title(f"duration T = {duration:.2f} s", fontsize=10)
-        ax_S.set_title(f"mode {mode}; lowest eigenvalue of $\\delta^2 S$: {lam:.3f} ({kind})", fontsize=10)
+        # plain text, no mathtext: a title with a new number is laid out again on every move
+        ax_S.set_title(f"mode {mode}; lowest eigenvalue of δ²S: {lam:.3f} ({kind})", fontsize=10)
 
     controls = {
         "amplitude": widgets.FloatSlider(value=amplitude, min=-0.5, max=0.5, step=0.01,
@@ -594,8 +692,9 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
 
     Sliders: the initial state ``(theta0, phi0, theta_dot0, phi_dot0)`` (rad, rad/s), the length
     ``l`` (m), gravity ``g`` (m/s^2) and the mass ``m`` (kg; it scales E and L_z, not the path). Panels:
-    the 3D path of the bob on its sphere, ``theta(t)`` and ``phi(t)``, and the relative drift of the
-    energy and of ``L_z`` (the accuracy check). ``l = 0`` or ``m = 0`` shows a message instead of a figure.
+    the 3D path of the bob on its sphere in units of ``l`` (so the box stays fixed when ``l`` changes;
+    the shape of the path depends on ``l`` only through ``g / l``), ``theta(t)`` and ``phi(t)``, and the
+    relative drift of the energy and of ``L_z`` (the accuracy check). ``l = 0`` or ``m = 0`` shows a message instead of a figure.
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -610,14 +709,19 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     axe = fig.add_subplot(1, 3, 3)
     t = np.linspace(0.0, t_max, 1500)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    sphere = ax3.plot([], [], [], color="0.85", lw=0.5, animated=True)[0]      # NaN-separated circles
+    X, Y, Z = np.sin(v) * np.cos(u), np.sin(v) * np.sin(u), -np.cos(v)     # the unit sphere, drawn once
+    gaps = np.full((u.shape[0], 1), np.nan)
+    ax3.plot(*(np.hstack([A, gaps]).ravel() for A in (X, Y, Z)), color="0.85", lw=0.5)  # NaN-separated circles
     path = ax3.plot([], [], [], color="C0", lw=1.0, animated=True)[0]
     start = ax3.plot([], [], [], "ko", ms=4, animated=True)[0]
     pivot = ax3.plot([0], [0], [0], "k+", ms=6)[0]
-    ax3.set_xlabel("x (m)")
-    ax3.set_ylabel("y (m)")
-    ax3.set_zlabel("z (m)")
-    ax3.set_title("path of the bob", fontsize=10)
+    for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
+        setter(-1.0, 1.0)
+    ax3.set_box_aspect((1, 1, 1))
+    ax3.set_xlabel("x / l")
+    ax3.set_ylabel("y / l")
+    ax3.set_zlabel("z / l")
+    ax3.set_title("path of the bob (in units of l)", fontsize=10)
     th_line = axa.plot(t, 0 * t, color="C0", label=r"$\theta$", animated=True)[0]
     ph_line = axa.plot(t, 0 * t, color="C3", label=r"$\varphi$", animated=True)[0]
     axa.set_xlabel("t (s)")
@@ -634,22 +738,11 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     axe.set_title("conservation check", fontsize=10)
     del pivot
 
-    l_box = {"set": False}
-
     def update(theta0, phi0, theta_dot0, phi_dot0, l, g, m):
         pend = SphericalPendulum(l=l, g=g, m=m)
         y0 = np.array([theta0, phi0, theta_dot0, phi_dot0])
         tr = pend.simulate(y0, (0.0, t_max), t_eval=t, rtol=1e-9, atol=1e-11)
-        r = pend.positions(tr.y)
-        X, Y, Z = l * np.sin(v) * np.cos(u), l * np.sin(v) * np.sin(u), -l * np.cos(v)
-        gaps = np.full((u.shape[0], 1), np.nan)
-        sphere.set_data_3d(*(np.hstack([A, gaps]).ravel() for A in (X, Y, Z)))
-        box = fit_scale(ax3.get_xlim()[1] if l_box["set"] else 0.0, l)
-        l_box["set"] = True
-        if ax3.get_xlim() != (-box, box):
-            for setter in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-                setter(-box, box)
-            ax3.set_box_aspect((1, 1, 1))
+        r = pend.positions(tr.y) / l
         path.set_data_3d(r[0], r[1], r[2])
         start.set_data_3d([r[0, 0]], [r[1, 0]], [r[2, 0]])
         th_line.set_ydata(tr.y[0])
