@@ -90,3 +90,84 @@ def test_ci_runs_the_readmes_test_command():
     assert "venv" in commands[0], "the README's test command must create a virtual environment"
     ci = (ROOT / ".ci" / "run").read_text()
     assert commands[0] in ci.splitlines(), f"{commands[0]!r} is not a line of .ci/run"
+
+
+# -- corrections to the report and the errata appendix -------------------------------------------------
+import re  # noqa: E402
+
+_CORR_NAME = re.compile(r"^:name:\s*(corr-[A-Za-z0-9_-]+)\s*$", re.M)
+_CORR_REF = re.compile(r"\{ref\}`(?:[^`<]*<)?(corr-[A-Za-z0-9_-]+)>?`")
+_FENCE = re.compile(r"^(`{3,}|:{3,})\{admonition\}\s*(.*)$")
+
+
+def _book_texts() -> dict[str, str]:
+    """Markdown of every page of the book: the markdown cells of each notebook, each .md file in full."""
+    texts = {}
+    for f in toc_files():
+        nb, md = ROOT / f"{f}.ipynb", ROOT / f"{f}.md"
+        if nb.exists():
+            cells = nbformat.read(nb, as_version=4).cells
+            texts[f] = "\n\n".join(c.source for c in cells if c.cell_type == "markdown")
+        elif md.exists():
+            texts[f] = md.read_text()
+    return texts
+
+
+def _errata_files() -> list[pathlib.Path]:
+    return sorted((ROOT / "book" / "errata").glob("*.md"))
+
+
+def _correction_boxes() -> dict[str, str]:
+    """Label -> page of every ``:name: corr-...`` in the book's pages (the errata files only link to them)."""
+    boxes = {}
+    for page, text in _book_texts().items():
+        for label in _CORR_NAME.findall(text):
+            assert label not in boxes, f"{label} is defined on {boxes[label]} and on {page}"
+            boxes[label] = page
+    return boxes
+
+
+def test_errata_appendix_includes_every_errata_file():
+    appendix = (ROOT / "book" / "errata.md").read_text()
+    included = set(re.findall(r"^```\{include\}\s*(\S+)\s*$", appendix, re.M))
+    files = {f"errata/{p.name}" for p in _errata_files()}
+    assert files, "no errata files in book/errata"
+    assert files <= included, f"errata files not included in book/errata.md: {sorted(files - included)}"
+    assert included <= files, f"book/errata.md includes missing files: {sorted(included - files)}"
+
+
+def test_every_correction_box_has_an_errata_entry_and_back():
+    boxes = _correction_boxes()
+    linked = {}
+    for p in _errata_files():
+        for label in _CORR_REF.findall(p.read_text()):
+            linked.setdefault(label, p.name)
+    assert len(boxes) >= 40, f"only {len(boxes)} correction boxes found: is the label pattern still right?"
+    unlisted = sorted(f"{label} ({boxes[label]})" for label in set(boxes) - set(linked))
+    dangling = sorted(f"{label} ({linked[label]})" for label in set(linked) - set(boxes))
+    assert not unlisted, f"correction boxes without an entry in book/errata/*.md: {unlisted}"
+    assert not dangling, f"errata entries linking to no correction box: {dangling}"
+
+
+def test_every_correction_reference_in_the_book_resolves():
+    boxes = _correction_boxes()
+    bad = sorted({f"{label} on {page}" for page, text in _book_texts().items()
+                  for label in _CORR_REF.findall(text) if label not in boxes})
+    assert not bad, f"references to correction boxes that do not exist: {bad}"
+
+
+def test_correction_boxes_are_warning_admonitions():
+    """Each ``corr-`` label belongs to an admonition titled 'Correction to the report' with class warning."""
+    wrong = []
+    for page, text in _book_texts().items():
+        lines = text.splitlines()
+        for i, line in enumerate(lines):
+            m = _CORR_NAME.match(line)
+            if not m:
+                continue
+            head = next((j for j in range(i - 1, max(i - 6, -1), -1) if _FENCE.match(lines[j])), None)
+            options = lines[head + 1:i + 1] if head is not None else []
+            if (head is None or not _FENCE.match(lines[head]).group(2).startswith("Correction to the report")
+                    or not any(re.match(r"^:class:.*\bwarning\b", o) for o in options)):
+                wrong.append(f"{m.group(1)} ({page})")
+    assert not wrong, f"corr- labels not on a 'Correction to the report' warning box: {wrong}"
