@@ -171,3 +171,34 @@ def test_correction_boxes_are_warning_admonitions():
                     or not any(re.match(r"^:class:.*\bwarning\b", o) for o in options)):
                 wrong.append(f"{m.group(1)} ({page})")
     assert not wrong, f"corr- labels not on a 'Correction to the report' warning box: {wrong}"
+
+
+# -- the introduction describes the book as it is ---------------------------------------------------
+def _introduction():
+    nb = nbformat.read(ROOT / f"{toc_files()[0]}.ipynb", as_version=4)
+    text = "\n\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    covers = text.split("## What the book covers", 1)[1].split("\n## ", 1)[0]
+    map_cells = [c.source for c in nb.cells if c.cell_type == "code" and "chapter_map(" in c.source]
+    assert len(map_cells) == 1, "the introduction should have one cell drawing the chapter map"
+    return covers, map_cells[0]
+
+
+def test_introduction_lists_every_chapter():
+    covers, _ = _introduction()
+    listed = set(re.findall(r"\{doc\}`([^`]+)`", covers))
+    pages = {pathlib.PurePosixPath(f).name for f in toc_files()[1:]}
+    assert pages - listed == set(), f"chapters missing from 'What the book covers': {sorted(pages - listed)}"
+    assert listed - pages == set(), f"'What the book covers' links pages not in _toc.yml: {sorted(listed - pages)}"
+
+
+def test_chapter_map_has_every_numbered_chapter():
+    covers, cell = _introduction()
+    keys = set(re.findall(r'^\s*\("(\d\d_\d[a-z]?)",', cell, re.M))
+    chapters = {m.group(1) for f in toc_files()[1:]
+                if (m := re.match(r"(\d\d_\d[a-z]?)_", pathlib.PurePosixPath(f).name)) and (ROOT / f"{f}.ipynb").exists()}
+    assert keys == chapters, (f"chapter map and _toc.yml differ: missing {sorted(chapters - keys)}, "
+                              f"extra {sorted(keys - chapters)}")
+    beyond_map = set(re.findall(r'"(\d\d_\d[a-z]?)"', cell.split("beyond_the_report = [", 1)[1].split("]", 1)[0]))
+    beyond_text = {m.split("_")[0] + "_" + m.split("_")[1]
+                   for m in re.findall(r"\{doc\}`([^`]+)` \(\*beyond the report\*\)", covers)}
+    assert beyond_map == beyond_text, f"dashed boxes {sorted(beyond_map)} vs chapters marked in the text {sorted(beyond_text)}"
