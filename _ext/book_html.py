@@ -480,6 +480,36 @@ def check_offline(app: Sphinx, exception) -> None:
                        page, ", ".join(urls[:5]))
 
 
+#: MathJax's combined entry points. sphinx-mathjax-offline copies all of them; the book loads one
+#: (``mathjax_path``), which fetches its fonts and autoloaded extensions from the folders beside it.
+MATHJAX_BUNDLES = ("tex-chtml.js", "tex-chtml-full.js", "tex-chtml-full-speech.js", "tex-mml-chtml.js",
+                   "mml-chtml.js", "tex-svg.js", "tex-svg-full.js", "tex-mml-svg.js", "mml-svg.js")
+
+
+def prune_mathjax(outdir: pathlib.Path, keep: str) -> int:
+    """Delete the MathJax entry points the book does not load (about 14 MB); return bytes freed.
+
+    Only the combined bundles listed in :data:`MATHJAX_BUNDLES` go; the one named by ``keep``
+    (the ``mathjax_path`` inside ``_static``) and every folder it loads from stay.
+    """
+    folder = outdir / "_static" / pathlib.PurePosixPath(keep).parent
+    keep_name = pathlib.PurePosixPath(keep).name
+    freed = 0
+    for name in MATHJAX_BUNDLES:
+        f = folder / name
+        if name != keep_name and f.is_file():
+            freed += f.stat().st_size
+            f.unlink()
+    return freed
+
+
+def shrink_mathjax(app: Sphinx, exception) -> None:
+    if exception is not None or app.builder.format != "html":
+        return
+    if (pathlib.Path(app.outdir) / "_static" / app.config.mathjax_path).exists():
+        prune_mathjax(pathlib.Path(app.outdir), app.config.mathjax_path)
+
+
 def setup(app: Sphinx):
     app.connect("config-inited", configure_repository)
     app.add_transform(AdmonitionLabels)
@@ -492,4 +522,5 @@ def setup(app: Sphinx):
     app.connect("html-page-context", tidy_scripts, priority=900)
     # after sphinx-mathjax-offline (priority 500) has copied MathJax into _static
     app.connect("build-finished", check_offline, priority=900)
+    app.connect("build-finished", shrink_mathjax, priority=600)  # after the copy (500), before the size check (800)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}

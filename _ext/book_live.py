@@ -100,6 +100,10 @@ class LiveBuildError(RuntimeError):
     """The live part of the book cannot be assembled (a source is missing or fails its check)."""
 
 
+#: The whole built site (HTML book and live part) stays below this size; the strict build fails above it.
+MAX_SITE_BYTES = 150_000_000
+
+
 def live_enabled() -> bool:
     return os.environ.get("BOOK_LIVE", "1").strip().lower() not in ("0", "false", "no", "off")
 
@@ -401,6 +405,9 @@ def on_build_finished(app: Sphinx, exception) -> None:
         logger.warning("book_live: the live book could not be built: %s", exc)
         return
     total = sum(p.stat().st_size for p in outdir.rglob("*") if p.is_file())
+    if total > MAX_SITE_BYTES:
+        logger.warning("book_live: the HTML book is %.1f MB, over the %.0f MB budget (ship fewer packages "
+                       "or lighter pages)", total / 1e6, MAX_SITE_BYTES / 1e6)
     logger.info("book_live: %s/ built in %.0f s: Pyodide %s with %d packages (%.1f MB), live site %.1f MB, "
                 "whole HTML book %.1f MB", LIVE_DIR, summary["seconds"], PYODIDE_VERSION, len(summary["packages"]),
                 summary["bytes"] / 1e6, summary["site_bytes"] / 1e6, total / 1e6)

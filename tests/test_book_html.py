@@ -161,3 +161,15 @@ def test_broken_inline_math_is_found():
         "line 2: '+ c$ holds' continues an inline $...$ but reads as a list item"]
     assert broken_inline_math("- a list $x$\n- of $y$ items") == []
     assert broken_inline_math("```python\nx = '$'\n- 1\n```\n$$\na\n- b\n$$") == []
+
+
+def test_prune_mathjax_keeps_the_loaded_bundle_and_its_folders(tmp_path):
+    mj = tmp_path / "_static" / "mathjax"
+    (mj / "output" / "chtml").mkdir(parents=True)
+    for name in book_html.MATHJAX_BUNDLES:
+        (mj / name).write_text("x" * 10)
+    (mj / "output" / "chtml" / "fonts.js").write_text("f")
+    freed = book_html.prune_mathjax(tmp_path, "mathjax/tex-chtml.js")
+    assert freed == 10 * (len(book_html.MATHJAX_BUNDLES) - 1)
+    assert sorted(p.name for p in mj.iterdir()) == ["output", "tex-chtml.js"]
+    assert (mj / "output" / "chtml" / "fonts.js").exists()
