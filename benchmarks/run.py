@@ -231,6 +231,8 @@ EXPLORERS = {
     "noether": ("explore_noether", {}),
     "bead on a spinning hoop": ("explore_bead_on_hoop", {}),
     "double-pendulum modes": ("explore_double_pendulum_modes", {}),
+    "phase portrait": ("explore_phase_portrait", {}),
+    "foucault pendulum": ("explore_foucault", {}),
 }
 
 

@@ -1008,7 +1008,7 @@ def explore_driven_pendulum(gamma: float = 1.06, beta: float = 2.356194490192345
     from .pendulums import DrivenDampedPendulum, stroboscopic_period, wrap_angle
 
     n_transient, n_shown, n_section = int(n_transient), int(n_shown), int(n_section)
-    fig = Figure(figsize=(11.0, 3.6))
+    fig = Figure(figsize=(11.0, 3.6), layout="none")   # fixed margins: a layout engine would cost most of each redraw
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.88, wspace=0.32)
     axt = fig.add_subplot(1, 3, 1)
     axp = fig.add_subplot(1, 3, 2)
@@ -1236,6 +1236,151 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
 __all__ += ["explore_double_pendulum_modes"]
 
 
+# -- Hamiltonian mechanics: the pendulum's phase portrait --------------------------------------------
+def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0, t_max: float = 12.0,
+                           g: float = 9.81) -> Explorer:
+    """A motion of the plane pendulum in its phase plane ``(theta, p_theta)``, with friction if wanted.
+
+    Unit mass and length (so ``p_theta = m l^2 theta' = theta'`` in kg m^2/s), ``g`` in m/s^2.
+    Sliders: the initial angle ``theta0`` from the downward vertical (rad), the initial momentum
+    ``p0`` and the damping ``b >= 0`` of the Rayleigh function ``R = b theta'^2 / 2`` (kg m^2/s).
+    The background, drawn once, is the level curves of ``H = p^2/(2 m l^2) - m g l cos(theta)``
+    with the separatrix ``H = m g l`` (orange); the motion over ``t_max`` s (simulated with
+    :class:`mechanics.LagrangianSystem`, ``theta`` wrapped to ``[-pi, pi)``) runs along a level
+    curve without friction and spirals in towards the bottom with it. The title gives the
+    starting energy and the period of that orbit (:func:`mechanics.hamiltonian.pendulum_period`
+    for a libration). Fixed axes limits, so a move redraws only the orbit (``Explorer(blit=True)``).
+    """
+    import numpy as np
+    import sympy as sp
+    from matplotlib.figure import Figure
+
+    from ._validation import nonnegative
+    from .hamiltonian import pendulum_period
+    from .lagrangian import LagrangianSystem
+    from .pendulums import wrap_angle
+
+    t_sym = sp.Symbol("t")
+    theta = sp.Function("theta")(t_sym)
+    b_sym = sp.Symbol("b", nonnegative=True)
+    system = LagrangianSystem(theta.diff(t_sym) ** 2 / 2 + g * sp.cos(theta), [theta], t_sym,
+                              dissipation=b_sym * theta.diff(t_sym) ** 2 / 2)
+    p_max = 11.0
+    fig = Figure(figsize=(7.5, 4.2), layout="none")    # fixed margins: a layout engine would cost most of each redraw
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.13, top=0.9)
+    ax = fig.add_subplot()
+    th = np.linspace(-np.pi, np.pi, 241)
+    pp = np.linspace(-p_max, p_max, 221)
+    TH, PP = np.meshgrid(th, pp)
+    H = PP ** 2 / 2 - g * np.cos(TH)
+    ax.contour(TH, PP, H, levels=np.linspace(-0.9 * g, 5 * g, 14), colors="0.75", linewidths=0.7)
+    ax.contour(TH, PP, H, levels=[g], colors="C1", linewidths=1.5)
+    orbit = ax.plot([], [], color="C0", lw=1.4, animated=True)[0]
+    start = ax.plot([], [], "o", color="C3", ms=6, animated=True)[0]
+    ax.set_xlim(-np.pi, np.pi)
+    ax.set_ylim(-p_max, p_max)
+    ax.set_xticks([-np.pi, -np.pi / 2, 0, np.pi / 2, np.pi], ["−π", "−π/2", "0", "π/2", "π"])
+    ax.set_xlabel(r"$\theta$ (rad, from the bottom)")
+    ax.set_ylabel(r"$p_\theta$ (kg m²/s)")
+    ax.title.set_animated(True)
+    ax.set_title(" ", fontsize=10)
+    t = np.linspace(0.0, t_max, 1200)
+
+    def update(theta0, p0, b):
+        nonnegative("b", b)
+        numeric = system.to_numeric({b_sym: b})
+        tr = numeric.simulate([theta0, p0], (0.0, t_max), t_eval=t, rtol=1e-8, atol=1e-10)
+        wrapped = wrap_angle(tr.y[0])
+        wrapped[1:][np.abs(np.diff(wrapped)) > np.pi] = np.nan     # no line across the wrap
+        orbit.set_data(wrapped, tr.y[1])
+        start.set_data([wrap_angle(theta0)], [p0])
+        E = float(numeric.energy(tr.y[:, 0]))
+        if E < g:
+            amplitude = float(np.arccos(-E / g))
+            kind = f"libration, period {pendulum_period(amplitude, g=g):.3f} s (amplitude {amplitude:.2f} rad)"
+        elif E > g:
+            kind = "rotation over the top"
+        else:
+            kind = "on the separatrix: infinite period"
+        end = f", after {t_max:g} s: {float(numeric.energy(tr.y[:, -1])):.2f} J" if b > 0 else ""
+        ax.set_title(f"E = {E:.2f} J (separatrix {g:.2f} J): {kind}{end}", fontsize=9)
+
+    controls = {
+        "theta0": _float_slider(theta0, -3.1, 3.1, 0.01, "θ0 (rad)"),
+        "p0": _float_slider(p0, -8.0, 8.0, 0.05, "p0 (kg m²/s)"),
+        "b": _float_slider(b, 0.0, 1.0, 0.01, "b (kg m²/s)"),
+    }
+    return Explorer(fig, controls, update, blit=True)
+
+
+__all__ += ["explore_phase_portrait"]
+
+
+# -- rotating frames: the Foucault pendulum ------------------------------------------------------------
+def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float = 200.0,
+                     n_swings: int = 12, amplitude: float = 1.0) -> Explorer:
+    """The Foucault pendulum's track seen from above, on an Earth turning ``speedup`` times faster.
+
+    Sliders: the latitude (degrees, -90 to 90, positive north), the length ``l`` (m) and the
+    factor ``speedup`` by which the Earth's rotation rate is multiplied (``Omega = speedup *
+    7.2921159e-5`` rad/s; 0 is a non-rotating Earth). The bob (:class:`mechanics.FoucaultPendulum`)
+    is released at rest ``amplitude`` m north of its rest position and followed for ``n_swings``
+    oscillation periods ``2 pi sqrt(l/g)``; the panel shows its track (``x`` east, ``y`` north) and
+    the swing plane's direction at the start and at the end. The title compares the measured
+    precession rate (:meth:`~mechanics.FoucaultPendulum.measured_precession_rate`) with
+    ``Omega sin(latitude)`` (:attr:`~mechanics.FoucaultPendulum.precession_rate`), positive
+    clockwise seen from above. A zero length shows a message. Fixed axes limits, so a move redraws
+    only the track (``Explorer(blit=True)``).
+    """
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from .pendulums import EARTH_OMEGA, FoucaultPendulum
+
+    n_swings = int(n_swings)
+    a = float(amplitude)
+    fig = Figure(figsize=(6.0, 5.4), layout="none")    # fixed margins: a layout engine would cost most of each redraw
+    fig.subplots_adjust(left=0.13, right=0.97, bottom=0.1, top=0.88)
+    ax = fig.add_subplot()
+    track = ax.plot([], [], color="C0", lw=0.8, animated=True)[0]
+    plane0 = ax.plot([], [], color="0.4", lw=1.2, ls="--", label="swing plane at the start", animated=True)[0]
+    plane1 = ax.plot([], [], color="C3", lw=1.5, label="swing plane at the end", animated=True)[0]
+    ax.set_xlim(-1.15 * a, 1.15 * a)
+    ax.set_ylim(-1.15 * a, 1.15 * a)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, east)")
+    ax.set_ylabel("y (m, north)")
+    ax.legend(handles=[plane0, plane1], loc="lower left", **_LEGEND)
+    ax.title.set_animated(True)
+    ax.set_title(" ", fontsize=9)
+
+    def update(latitude, l, speedup):
+        pend = FoucaultPendulum(l=l, latitude=np.radians(latitude), Omega=speedup * EARTH_OMEGA)
+        T = 2 * np.pi / pend.omega0
+        t = np.linspace(0.0, n_swings * T, 80 * n_swings + 1)
+        tr = pend.simulate([0.0, a, 0.0, 0.0], (0.0, t[-1]), t_eval=t, rtol=1e-9, atol=1e-12 * a)
+        track.set_data(tr.y[0], tr.y[1])
+        t_mid, az = pend.swing_azimuth(tr)
+        for line, angle in ((plane0, az[0]), (plane1, az[-1])):
+            c, s = a * np.cos(angle), a * np.sin(angle)
+            line.set_data([-c, c], [-s, s])
+        measured = pend.measured_precession_rate(tr)
+        predicted = pend.precession_rate
+        ax.set_title(f"{n_swings} swings in {t[-1]:.0f} s, Ω = {speedup:g} × Earth's\n"
+                     f"precession measured {measured:+.5f} rad/s, Ω sin(latitude) = {predicted:+.5f} rad/s",
+                     fontsize=9)
+
+    controls = {
+        "latitude": _float_slider(latitude, -90.0, 90.0, 0.5, "latitude (°)", fmt=".1f"),
+        "l": _float_slider(l, 0.0, 100.0, 1.0, "l (m)", fmt=".0f"),
+        "speedup": _float_slider(speedup, 0.0, 1000.0, 10.0, "Ω speed-up", fmt=".0f"),
+    }
+    return Explorer(fig, controls, update, blit=True)
+
+
+__all__ += ["explore_foucault"]
+
+
 # --------------------------------------------------------------------------- the live book
 #: Lighter defaults of the explorers when they run in the reader's browser (the live book:
 #: Pyodide, ``sys.platform == "emscripten"``, no numba, a few times slower than a desktop kernel):
@@ -1248,6 +1393,8 @@ BROWSER_DEFAULTS = {
     "explore_spherical_pendulum": {"t_max": 5.0},
     "explore_coordinates": {"t_max": 10.0},
     "explore_noether": {"t_max": 10.0},
+    "explore_phase_portrait": {"t_max": 8.0},
+    "explore_foucault": {"n_swings": 8},
 }
 
 

@@ -60,6 +60,8 @@ ALL_EXPLORERS = {
     "explore_coordinates": dict(t_max=10.0),
     "explore_noether": dict(t_max=5.0),
     "explore_driven_pendulum": dict(n_transient=20, n_section=40),
+    "explore_phase_portrait": dict(t_max=5.0),
+    "explore_foucault": dict(n_swings=4),
 }
 
 #: a slider position that the physics rejects, the word the message must contain
@@ -68,6 +70,7 @@ INVALID = {
     "explore_spherical_pendulum": ("l", 0.0, "l"),
     "explore_double_pendulum": ("m1", 0.0, "m1"),
     "explore_driven_pendulum": ("omega", 0.0, "omega"),
+    "explore_foucault": ("l", 0.0, "l"),
 }
 
 
@@ -177,8 +180,10 @@ def test_explorers_in_the_book_style_warn_about_nothing():
 
     with matplotlib.rc_context(book_rc()), warnings.catch_warnings():
         warnings.simplefilter("error")                  # e.g. subplots_adjust under a layout engine
-        for name in ("explore_spherical_pendulum", "explore_double_pendulum"):
+        for name in ("explore_spherical_pendulum", "explore_double_pendulum", "explore_phase_portrait"):
             ex = getattr(widgets, name)(t_max=2.0)
+            assert ex.message.value == ""
+        for ex in (widgets.explore_driven_pendulum(n_transient=5, n_section=10), widgets.explore_foucault(n_swings=3)):
             assert ex.message.value == ""
 
 
