@@ -31,7 +31,7 @@
     bar.appendChild(link);
     const note = document.createElement("span");
     note.className = "book-live-note";
-    note.textContent = "in-browser JupyterLab; the first start downloads about 70 MB, then works offline";
+    note.textContent = " in-browser JupyterLab; the first start downloads about 70 MB, then works offline";
     bar.appendChild(note);
     article.insertBefore(bar, article.firstChild);
   }
@@ -53,7 +53,7 @@
       bar.appendChild(b);
       const note = document.createElement("span");
       note.className = "book-live-note";
-      note.textContent = "the figure below becomes the explorer with its sliders";
+      note.textContent = " the figure below becomes the explorer with its sliders";  // leading space: words stay apart in textContent
       bar.appendChild(note);
       const output = cell.querySelector(".cell_output");
       cell.insertBefore(bar, output || null);
