@@ -522,5 +522,10 @@ def setup(app: Sphinx):
     app.connect("html-page-context", tidy_scripts, priority=900)
     # after sphinx-mathjax-offline (priority 500) has copied MathJax into _static
     app.connect("build-finished", check_offline, priority=900)
-    app.connect("build-finished", shrink_mathjax, priority=600)  # after the copy (500), before the size check (800)
+    app.connect("build-finished", shrink_mathjax, priority=600)
+    # the book's stylesheet (wrapped outputs), shipped next to this extension
+    static = pathlib.Path(__file__).parent / "static"
+    app.connect("builder-inited", lambda a: a.config.html_static_path.append(str(static))
+                if str(static) not in a.config.html_static_path else None)
+    app.add_css_file("book.css")  # after the copy (500), before the size check (800)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}

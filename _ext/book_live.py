@@ -461,7 +461,8 @@ def page_context(app: Sphinx, pagename, templatename, context, doctree) -> None:
 def setup(app: Sphinx):
     app.add_config_value("book_live", live_enabled(), "html", bool)
     static = pathlib.Path(__file__).parent / "static"
-    app.connect("builder-inited", lambda a: a.config.html_static_path.append(str(static)))
+    app.connect("builder-inited", lambda a: a.config.html_static_path.append(str(static))
+                if str(static) not in a.config.html_static_path else None)
     app.connect("doctree-resolved", mark_explorer_cells)
     app.connect("html-page-context", page_context)
     app.connect("build-finished", on_build_finished, priority=800)
