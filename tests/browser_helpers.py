@@ -12,10 +12,13 @@ not run them.
 from __future__ import annotations
 
 import contextlib
+import functools
+import http.server
 import os
 import pathlib
 import shutil
 import tempfile
+import threading
 import urllib.parse
 
 import pytest
@@ -131,3 +134,27 @@ def screenshot_path(name: str) -> pathlib.Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     return path
 
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    """Static files, no request log; WebAssembly and modules with their proper types (the live book)."""
+    extensions_map = {**http.server.SimpleHTTPRequestHandler.extensions_map,
+                      ".wasm": "application/wasm", ".js": "text/javascript", ".mjs": "text/javascript"}
+
+    def log_message(self, format, *args):  # noqa: A002 - the base class's name
+        pass
+
+
+@contextlib.contextmanager
+def serve(directory: pathlib.Path):
+    """Serve ``directory`` over http on 127.0.0.1 (a free port), the way a reader's host serves it;
+    yields the base URL. (From file:// Chromium forbids the fetches the search page makes.)"""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_QuietHandler, directory=str(directory)))
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join(timeout=10)

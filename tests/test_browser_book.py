@@ -14,18 +14,15 @@ notebook, cached). ``BOOK_HTML=/path/to/html`` tests another build.
 
 from __future__ import annotations
 
-import functools
-import http.server
 import os
 import pathlib
 import re
 import subprocess
 import sys
-import threading
 
 import pytest
 
-from browser_helpers import ROOT, offline_browser, screenshot_path
+from browser_helpers import ROOT, offline_browser, screenshot_path, serve
 from test_book_structure import toc_files
 
 pytestmark = pytest.mark.browser
@@ -74,21 +71,8 @@ def site(book):
 
     (From file:// Chromium forbids the fetches the search page makes for its result summaries.)
     """
-    handler = functools.partial(_QuietHandler, directory=str(book))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}"
-    finally:
-        server.shutdown()
-        server.server_close()
-        thread.join(timeout=10)
-
-
-class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format, *args):  # noqa: A002 - the base class's name
-        pass
+    with serve(book) as base:
+        yield base
 
 
 # --------------------------------------------------------------------------- page checks (in the page)

@@ -14,18 +14,15 @@ Without a live part in the build (``BOOK_LIVE=0``) the tests are skipped locally
 from __future__ import annotations
 
 import contextlib
-import functools
-import http.server
 import os
 import pathlib
 import shutil
 import tempfile
-import threading
 import urllib.parse
 
 import pytest
 
-from browser_helpers import (CHROMIUM_ARGS, PAGE_TIMEOUT_MS, ROOT, OfflineBrowser, chromium_path, screenshot_path,
+from browser_helpers import (serve, CHROMIUM_ARGS, PAGE_TIMEOUT_MS, ROOT, OfflineBrowser, chromium_path, screenshot_path,
                              unavailable)
 
 pytestmark = pytest.mark.browser
@@ -45,27 +42,6 @@ HARMLESS_STDERR = ("Matplotlib is building the font cache",)
 EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
 #: The chapter run cell by cell in the in-browser JupyterLab.
 LAB_CHAPTER = "02_5_inertia_tensor"
-
-
-class _Handler(http.server.SimpleHTTPRequestHandler):
-    extensions_map = {**http.server.SimpleHTTPRequestHandler.extensions_map,
-                      ".wasm": "application/wasm", ".js": "text/javascript", ".mjs": "text/javascript"}
-
-    def log_message(self, *args):  # quiet
-        pass
-
-
-@contextlib.contextmanager
-def serve(directory: pathlib.Path):
-    """Serve ``directory`` over http on 127.0.0.1 (a free port); yields the base URL."""
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_Handler, directory=str(directory)))
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}"
-    finally:
-        server.shutdown()
-        server.server_close()
 
 
 @pytest.fixture(scope="module")
