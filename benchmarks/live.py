@@ -32,14 +32,14 @@ import shutil  # noqa: E402
 import tempfile  # noqa: E402
 import threading  # noqa: E402
 
-from browser_helpers import CHROMIUM_ARGS, chromium_path  # noqa: E402
-from test_browser_live import (DIGEST_JS, IMAGE_JS, MESSAGE_JS, NETWORK_OFF_ARGS, _Handler,  # noqa: E402
+from browser_helpers import CHROMIUM_ARGS, _QuietHandler, chromium_path  # noqa: E402
+from test_browser_live import (DIGEST_JS, IMAGE_JS, MESSAGE_JS, NETWORK_OFF_ARGS,  # noqa: E402
                                error_outputs, move_slider, start_explorer)
 
 SERVED = {"bytes": 0}
 
 
-class _CountingHandler(_Handler):
+class _CountingHandler(_QuietHandler):
     def copyfile(self, source, outputfile):
         before = source.tell()
         super().copyfile(source, outputfile)
