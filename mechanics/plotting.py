@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 __all__ = ["BOOK_COLORS", "book_rc", "box_faces", "frame_indices", "jshtml_animation", "offline_player",
-           "orthographic_view", "player_icon", "use_book_style"]
+           "orthographic_view", "player_icon", "use_book_style", "wrapped_curve"]
 
 #: The book's colour cycle: the Okabe-Ito palette (distinguishable with the common colour-vision
 #: deficiencies and in greyscale print), without its yellow, which is too faint on white.
@@ -97,6 +97,18 @@ def use_book_style(*, density: int = 2) -> None:
     fmt = "retina" if density == 2 else "png"
     InlineBackend.instance().figure_formats = {fmt}
     set_matplotlib_formats(fmt)
+
+
+def wrapped_curve(angle) -> np.ndarray:
+    """An angle (rad) wrapped to ``[-pi, pi)`` for plotting, ``NaN`` where it jumps by a turn.
+
+    A line plot of the result has no vertical stroke across the plot where the angle passes
+    ``+-pi``. The input is not changed.
+    """
+    w = np.mod(np.asarray(angle, dtype=float) + np.pi, 2 * np.pi) - np.pi
+    if w.ndim and w.size > 1:
+        w[1:][np.abs(np.diff(w)) > np.pi] = np.nan
+    return w
 
 
 def frame_indices(n_samples: int, n_frames: int) -> np.ndarray:

@@ -28,6 +28,8 @@ from typing import Callable, Mapping
 
 import ipywidgets as widgets
 
+from .plotting import wrapped_curve
+
 __all__ = ["Explorer", "render_png", "explore_free_rigid_body", "explore_action", "explore_heavy_top",
            "explore_spherical_pendulum", "explore_double_pendulum", "explore_coordinates", "explore_noether"]
 
@@ -818,11 +820,6 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
 
     box = {"set": False}
 
-    def wrapped(angle):
-        w = np.angle(np.exp(1j * angle))
-        w[1:][np.abs(np.diff(w)) > np.pi] = np.nan     # no vertical line where the angle wraps
-        return w
-
     def update(theta1, theta2, omega1, omega2, m1, m2, l1, l2, g):
         pend = DoublePendulum(m1=m1, m2=m2, l1=l1, l2=l2, g=g)
         y0 = np.array([theta1, theta2, omega1, omega2])
@@ -836,8 +833,8 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
             axp.set_xlim(-R, R)
             axp.set_ylim(-R, R)
         box["set"] = True
-        a1.set_ydata(wrapped(tr.y[0]))
-        a2.set_ydata(wrapped(tr.y[1]))
+        a1.set_ydata(wrapped_curve(tr.y[0]))
+        a2.set_ydata(wrapped_curve(tr.y[1]))
         E = pend.energy(tr.y)
         dE = np.abs(E - E[0]) / max(np.max(np.abs(E)), 1e-300)
         e_line.set_ydata(np.maximum(dE, 1e-16))
@@ -1045,9 +1042,7 @@ def explore_driven_pendulum(gamma: float = 1.06, beta: float = 2.356194490192345
         strobe = tr.y[:, np.isin(t_all, t_strobe)]
         phi = tr.y[0, show]
         line_t.set_data(t_all[show] / T, phi - 2 * np.pi * np.round(np.mean(phi) / (2 * np.pi)))
-        wrapped = wrap_angle(phi)
-        wrapped[1:][np.abs(np.diff(wrapped)) > np.pi] = np.nan     # no line across the wrap
-        line_p.set_data(wrapped, tr.y[1, show])
+        line_p.set_data(wrapped_curve(phi), tr.y[1, show])
         pts.set_data(wrap_angle(strobe[0]), strobe[1])
         p = stroboscopic_period(strobe[:, n_section // 2:], tol=1e-4)
         axs.set_title(f"stroboscopic section: {'period ' + str(p) if p else 'no period up to ' + str(n_section // 4)}",
@@ -1137,9 +1132,7 @@ def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: fl
         h_line.set_data([-np.pi, np.pi], [h, h])
         start.set_data([np.angle(np.exp(1j * theta0))], [U(theta0)])
         fit_limits(axu, Uth.min(), max(Uth.max(), h), pad=0.06, min_fill=0.3)
-        wrapped = np.angle(np.exp(1j * tr.y[0]))
-        wrapped[1:][np.abs(np.diff(wrapped)) > np.pi] = np.nan    # no vertical line where theta wraps
-        th_line.set_ydata(wrapped)
+        th_line.set_ydata(wrapped_curve(tr.y[0]))
         eq_lines.set_ydata([st[0], st[0], st[-1], st[-1]])
         axu.set_title(f"ω = {omega:.2f} rad/s, critical √(g/R) = {np.sqrt(g / R):.2f} rad/s", fontsize=10)
         if np.abs(tr.y[0]).max() > np.pi:
@@ -1290,9 +1283,7 @@ def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0,
         nonnegative("b", b)
         numeric = system.to_numeric({b_sym: b})
         tr = numeric.simulate([theta0, p0], (0.0, t_max), t_eval=t, rtol=1e-8, atol=1e-10)
-        wrapped = wrap_angle(tr.y[0])
-        wrapped[1:][np.abs(np.diff(wrapped)) > np.pi] = np.nan     # no line across the wrap
-        orbit.set_data(wrapped, tr.y[1])
+        orbit.set_data(wrapped_curve(tr.y[0]), tr.y[1])
         start.set_data([wrap_angle(theta0)], [p0])
         E = float(numeric.energy(tr.y[:, 0]))
         if E < g:

@@ -161,3 +161,16 @@ def test_animation_frames_are_dense_and_shown_at_the_figure_size():
     assert w == 80
     with pytest.raises(ValueError, match="density"):
         _player(density=8)
+
+
+def test_wrapped_curve_breaks_the_line_where_the_angle_wraps():
+    from mechanics.plotting import wrapped_curve
+
+    angle = np.linspace(0.0, 2.9 * np.pi, 291)        # passes +pi once
+    w = wrapped_curve(angle)
+    finite = w[np.isfinite(w)]
+    assert np.all((finite >= -np.pi) & (finite < np.pi))
+    assert np.count_nonzero(np.isnan(w)) == 1           # one break, at the jump
+    assert np.allclose(np.cos(finite), np.cos(angle[np.isfinite(w)]))
+    assert np.all(np.abs(np.diff(finite[:100])) < 0.1)   # a smooth curve before the wrap
+    assert float(wrapped_curve(np.pi)) == -np.pi and angle[-1] == 2.9 * np.pi   # scalars too; input unchanged
