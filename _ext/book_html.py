@@ -503,11 +503,36 @@ def prune_mathjax(outdir: pathlib.Path, keep: str) -> int:
     return freed
 
 
+#: The speech-rule locales of MathJax's accessibility engine the book keeps: it speaks English
+#: (``en``, with ``base``), and ``nemeth`` is the English Braille code. The other ten locales
+#: (about 3 MB) would only load if a reader switched MathJax's speech language.
+SRE_LOCALES = ("base", "en", "nemeth")
+
+
+def prune_static(outdir: pathlib.Path) -> int:
+    """Delete what no reader's browser loads from ``_static``; return bytes freed.
+
+    * source maps (``*.map``, about 3.5 MB): a browser asks for them only with its developer tools open;
+    * MathJax's speech-rule locales other than :data:`SRE_LOCALES`.
+    """
+    static = outdir / "_static"
+    doomed = list(static.rglob("*.map"))
+    for folder in static.rglob("mathmaps"):
+        doomed += [f for f in folder.glob("*.json") if f.stem not in SRE_LOCALES]
+    freed = 0
+    for f in doomed:
+        if f.is_file():
+            freed += f.stat().st_size
+            f.unlink()
+    return freed
+
+
 def shrink_mathjax(app: Sphinx, exception) -> None:
     if exception is not None or app.builder.format != "html":
         return
     if (pathlib.Path(app.outdir) / "_static" / app.config.mathjax_path).exists():
         prune_mathjax(pathlib.Path(app.outdir), app.config.mathjax_path)
+    prune_static(pathlib.Path(app.outdir))
 
 
 def setup(app: Sphinx):

@@ -41,6 +41,9 @@ import tempfile
 import time
 import zipfile
 
+if str(pathlib.Path(__file__).parent) not in sys.path:  # pyodide_repack, next to this file
+    sys.path.insert(0, str(pathlib.Path(__file__).parent))
+
 from docutils import nodes
 from sphinx.application import Sphinx
 from sphinx.util import logging
@@ -90,6 +93,10 @@ PYODIDE_ROOTS = ("micropip", "ipython", "jedi", "sqlite3", "ssl", "numpy", "scip
 #: own packages one after the other, and the explorer's imports would load the rest later).
 PRELOAD = ("micropip", "piplite", "ssl", "sqlite3", "ipykernel", "comm", "pyodide_kernel", "jedi", "ipython",
            "widgetsnbextension", "numpy", "scipy", "matplotlib", "sympy", "ipywidgets", "mechanics")
+
+#: Run before a live explorer's own code: the book's figure style, as in each chapter's first
+#: (hidden) cell, so that the live figure looks like the static one it replaces.
+LIVE_PRELUDE = "from mechanics.plotting import use_book_style\nuse_book_style()\n"
 
 #: The explorer call a live section is made for: ``explore_xxx(`` not preceded by ``def``.
 EXPLORER_CALL = re.compile(r"(?<![\w.])(?:\w+\.)?(explore_\w+)\s*\(")
@@ -313,10 +320,77 @@ def assemble_pyodide(dest: pathlib.Path, cache: pathlib.Path) -> dict:
         "mechanics", dest / wheel.name, ["mechanics"],
         ["numpy", "scipy", "sympy", "matplotlib", "ipywidgets"])
 
-    site_lock = {"info": lock["info"], "packages": dict(sorted(packages.items()))}
-    (dest / "pyodide-lock.json").write_text(json.dumps(site_lock, indent=1, sort_keys=True))
+    def write_lock():
+        site_lock = {"info": lock["info"], "packages": dict(sorted(packages.items()))}
+        (dest / "pyodide-lock.json").write_text(json.dumps(site_lock, indent=1, sort_keys=True))
+
+    write_lock()                       # the verified wheels, as downloaded (the repacking loads matplotlib)
+    repacked = repack_site(dest, packages, cache, lock["info"]["python"])
+    write_lock()                       # the sha256 of the byte-compiled wheels the site serves
     size = sum(p.stat().st_size for p in dest.iterdir())
-    return {"packages": sorted(packages), "bytes": size, "mechanics_wheel": wheel.name}
+    return {"packages": sorted(packages), "bytes": size, "mechanics_wheel": wheel.name, "repacked": repacked}
+
+
+# --------------------------------------------------------------------------- byte-compiled wheels
+#: Wheels that keep their Python source next to the bytecode (readers may read mechanics with ``??``).
+KEEP_SOURCE = ("mechanics",)
+
+
+def repack_site(dest: pathlib.Path, packages: dict, cache: pathlib.Path, python_version: str) -> dict:
+    """Replace every wheel in ``dest`` by its byte-compiled repack (``_ext/pyodide_repack.py``).
+
+    The repacking runs in Pyodide under Node.js (``_ext/pyodide_repack.mjs``), so that the bytecode
+    is that of the Python the browser runs; matplotlib's wheel also gets its font list. Repacked
+    wheels are cached by the sha256 of their input (``.live-cache/repacked/``), so a rebuild only
+    repacks what changed (the mechanics wheel). ``packages`` (lockfile entries) get the new sha256.
+    """
+    import pyodide_repack
+
+    out_dir = cache / "repacked"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    jobs, cached = [], {}
+    for name, entry in packages.items():
+        if not entry["file_name"].endswith(".whl"):
+            continue                              # shared libraries (openblas, openssl): nothing to compile
+        keep = name in KEEP_SOURCE
+        key = f"{entry['sha256'][:32]}-r{pyodide_repack.REPACK_VERSION}{'-src' if keep else ''}"
+        target = out_dir / key / entry["file_name"]
+        cached[name] = target
+        if not target.exists():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            job = {"src": str(dest / entry["file_name"]), "dst": str(target) + ".part", "keep_source": keep}
+            if name == "matplotlib":
+                job["extra"] = {"matplotlib/fontlist.json": str(out_dir / "fontlist.json")}
+            jobs.append(job)
+    seconds = 0.0
+    if jobs:
+        if shutil.which("node") is None:
+            raise LiveBuildError("Node.js is needed to byte-compile the live book's wheels in Pyodide "
+                                 "(install nodejs, or build with BOOK_LIVE=0)")
+        t0 = time.perf_counter()
+        with tempfile.TemporaryDirectory(prefix="book-repack-") as tmp:
+            config = pathlib.Path(tmp) / "config.json"
+            result = pathlib.Path(tmp) / "result.json"
+            config.write_text(json.dumps({
+                "pyodide": str(dest), "ext": str(pathlib.Path(__file__).parent), "jobs": jobs,
+                "fontlist": str(out_dir / "fontlist.json") if any("extra" in j for j in jobs) else None,
+                "result": str(result)}))
+            _run(["node", str(pathlib.Path(__file__).parent / "pyodide_repack.mjs"), str(config)])
+            python = json.loads(result.read_text())["python"]
+        if python.split()[0] != python_version:
+            raise LiveBuildError(f"the wheels were compiled by Python {python}, not Pyodide's {python_version}")
+        for job in jobs:
+            os.replace(job["dst"], job["dst"][: -len(".part")])
+        seconds = time.perf_counter() - t0
+    before = after = 0
+    for name, target in cached.items():
+        entry = packages[name]
+        before += (dest / entry["file_name"]).stat().st_size
+        shutil.copyfile(target, dest / entry["file_name"])
+        after += target.stat().st_size
+        entry["sha256"] = sha256_file(target)
+    return {"wheels": len(cached), "compiled_now": len(jobs), "seconds": seconds, "bytes_before": before,
+            "bytes_after": after}
 
 
 # --------------------------------------------------------------------------- the JupyterLite site
@@ -452,7 +526,8 @@ def page_context(app: Sphinx, pagename, templatename, context, doctree) -> None:
             block = next(b for b in cell.findall(nodes.literal_block)
                          if b.parent.get("nb_element") == "cell_code_source")
             codes.append(explorer_code(block.astext()))
-    config = {"root": context["pathto"](f"{LIVE_DIR}/", 1), "notebook": f"{pagename}.ipynb", "explorers": codes}
+    config = {"root": context["pathto"](f"{LIVE_DIR}/", 1), "notebook": f"{pagename}.ipynb",
+              "explorers": [LIVE_PRELUDE + code for code in codes]}
     app.add_js_file(None, body="window.BOOK_LIVE = " + json.dumps(config) + ";")
     app.add_js_file("book_live.js")
     app.add_css_file("book_live.css")

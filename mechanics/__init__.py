@@ -10,12 +10,6 @@ Conventions used everywhere in the package
   ``simulate(y0, t_span, t_eval=None, **options)`` returning a :class:`Trajectory`.
 """
 
-import sys as _sys
-
-if _sys.platform == "emscripten":  # the live book (Pyodide): matplotlib builds its font list in
-    import logging as _logging      # every new browser kernel; its notice would read as an error
-    _logging.getLogger("matplotlib.font_manager").setLevel(_logging.ERROR)
-
 from .action import (StationaryPathError, action, action_hessian, second_variation_eigenvalues,
                      stationary_path)
 from .chaos import (ensemble_lyapunov, ensemble_poincare_section, ensemble_trajectories, flip_time_map,

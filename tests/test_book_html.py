@@ -173,3 +173,18 @@ def test_prune_mathjax_keeps_the_loaded_bundle_and_its_folders(tmp_path):
     assert freed == 10 * (len(book_html.MATHJAX_BUNDLES) - 1)
     assert sorted(p.name for p in mj.iterdir()) == ["output", "tex-chtml.js"]
     assert (mj / "output" / "chtml" / "fonts.js").exists()
+
+
+def test_prune_static_drops_source_maps_and_foreign_speech_locales(tmp_path):
+    static = tmp_path / "_static"
+    maps = static / "mathjax" / "sre" / "mathmaps"
+    maps.mkdir(parents=True)
+    (static / "scripts").mkdir()
+    for name in ("base", "en", "nemeth", "de", "fr", "hi"):
+        (maps / f"{name}.json").write_text("{}")
+    (static / "scripts" / "app.js").write_text("x" * 5)
+    (static / "scripts" / "app.js.map").write_text("m" * 7)
+    freed = book_html.prune_static(tmp_path)
+    assert freed == 7 + 3 * 2
+    assert sorted(p.stem for p in maps.iterdir()) == ["base", "en", "nemeth"]
+    assert sorted(p.name for p in (static / "scripts").iterdir()) == ["app.js"]

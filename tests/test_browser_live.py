@@ -35,8 +35,9 @@ LIVE_READY_MS = 300_000
 FIGURE_CHANGE_MS = 60_000
 RUN_ALL_MS = 600_000
 
-#: The one stderr text allowed: matplotlib's notice when it builds its font list in a new kernel.
-HARMLESS_STDERR = ("Matplotlib is building the font cache",)
+#: Stderr texts allowed in an explorer's output: none. (The site's matplotlib wheel carries its font
+#: list, so matplotlib's notice "building the font cache" would mean the repacking went wrong.)
+HARMLESS_STDERR: tuple[str, ...] = ()
 
 #: Chapters whose explorer is started live (double pendulum, heavy top, one rigid-body explorer).
 EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
@@ -174,6 +175,13 @@ def check_live_explorer(browser, site: str, chapter: str) -> list[str]:
             return problems
         if static.count() and static.is_visible():
             problems.append("the static figure is still shown next to the live explorer")
+        # the note beside the button follows the frame: it says the explorer is running
+        page.wait_for_function("() => { const c = document.querySelector('.book-live-explorer');"
+                               " return c && c.dataset.bookLive !== 'started'; }", timeout=FIGURE_CHANGE_MS,
+                               polling=250)
+        note = page.locator(".book-live-explorer-bar .book-live-note").first.inner_text()
+        if "running in your browser" not in note:
+            problems.append(f"the note beside the button does not say the explorer runs: {note!r}")
         frame.locator(".widget-slider").first.wait_for(state="visible")
         handle.scroll_into_view_if_needed()
         page.screenshot(path=str(screenshot_path(f"live_{chapter}_before")))

@@ -69,11 +69,35 @@
         } else {
           cell.appendChild(frame);
         }
-        note.textContent = "starting Python in your browser\u2026 (the first start downloads about 70 MB)";
+        note.textContent = "starting Python in your browser\u2026 (the first start downloads about 75 MB)";
         b.disabled = true;
         cell.dataset.bookLive = "started";
+        watch(frame, note, cell, performance.now());
       }, {once: true});
     });
+  }
+
+  // The note beside the button follows the explorer in the frame (same origin): ready, or stopped.
+  const READY = ".jp-OutputArea-output .widget-image, .jp-OutputArea-output .jupyter-widgets img";
+  const FAILED = '.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.error"]';
+  function watch(frame, note, cell, t0) {
+    const timer = setInterval(() => {
+      let doc = null;
+      try { doc = frame.contentDocument; } catch (e) { doc = null; }
+      if (!doc) return;
+      const seconds = Math.round((performance.now() - t0) / 1000);
+      if (doc.querySelector(FAILED)) {
+        clearInterval(timer);
+        note.textContent = "the explorer stopped with an error (shown below)";
+        cell.dataset.bookLive = "failed";
+      } else if (doc.querySelector(READY)) {
+        clearInterval(timer);
+        note.textContent = `running in your browser (started in ${seconds} s): move a slider to recompute the figure`;
+        cell.dataset.bookLive = "ready";
+      } else if (seconds > 600) {
+        clearInterval(timer);
+      }
+    }, 500);
   }
 
   function init() { chapterBar(); explorerButtons(); }
