@@ -77,6 +77,10 @@ SOURCES = {
     # extension, given to `jupyter lite build` explicitly (not taken from the build environment).
     "jupyterlab-widgets": {"registry": "pypi", "package": "jupyterlab_widgets", "version": "3.0.15",
                            "sha256": "d59023d7d7ef71400d51e6fee9a88867f6e65e10a4201605d2d7f3e8f012a31c"},
+    # PyPI: JupyterLab's MyST renderer, so that the chapters' admonitions, exercises, solutions and
+    # {eq}/{numref} references read in the in-browser JupyterLab as in the desktop one.
+    "jupyterlab-myst": {"registry": "pypi", "package": "jupyterlab_myst", "version": "2.7.0",
+                        "sha256": "7c66aae898a5b0db84b1d4b83fa68d5d37f846b4f891621de78abb960678e70e"},
     "jupyterlite-pyodide-kernel": {"registry": "pypi", "package": "jupyterlite-pyodide-kernel",
                                    "version": "0.6.1",
                                    "sha256": "d16f2e44dedd60d7a5578cd901a4de1ac34d30c80671abba7ec1ac70a65e2972"},
@@ -405,12 +409,19 @@ def chapter_notebooks(app: Sphinx) -> list[str]:
     return out
 
 
+#: JupyterLab plugins switched off in the live site: the cell toolbar's overlap check expects the
+#: markdown cells of JupyterLab itself and fails on jupyterlab-myst's (a script error on every run);
+#: its buttons (move, duplicate, delete a cell) are also in the menus and the context menu.
+DISABLED_EXTENSIONS = ("@jupyterlab/cell-toolbar-extension",)
+
+
 def lite_config() -> dict:
     return {
         "jupyter-lite-schema-version": 0,
         "jupyter-config-data": {
             "appName": "Lagrangian Mechanics and Rigid Body Motion (live)",
             "exposeAppInBrowser": True,
+            "disabledExtensions": list(DISABLED_EXTENSIONS),
             "litePluginSettings": {
                 "@jupyterlite/pyodide-kernel-extension:kernel": {
                     "disablePyPIFallback": True,
@@ -421,13 +432,58 @@ def lite_config() -> dict:
     }
 
 
+def figure_numbers(app: Sphinx) -> dict[str, str]:
+    """The book's figure labels and the text the HTML book gives their ``{numref}`` ("Fig. 8.2")."""
+    env = app.env
+    fmt = app.config.numfig_format.get("figure", "Fig. %s")
+    out = {}
+    for label, (docname, labelid) in env.get_domain("std").anonlabels.items():
+        number = env.toc_fignumbers.get(docname, {}).get("figure", {}).get(labelid)
+        if number:
+            out[label] = fmt % ".".join(map(str, number))
+    return out
+
+
+#: ``{numref}`label``` and ``{numref}`text with {number} <label>```.
+NUMREF = re.compile(r"\{numref\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
+
+
+def resolve_numrefs(text: str, numbers: dict[str, str]) -> str:
+    """``text`` with each ``{numref}`` to a figure of the book replaced by its number, as printed.
+
+    jupyterlab-myst numbers only what a notebook defines in its own markdown; the book's figures
+    are code cells labelled through their metadata, which it does not see, so the live copies of
+    the chapters carry the numbers themselves ("Fig. 8.2"). Unknown labels are left as they are.
+    """
+    def one(m):
+        label = (m.group(2) or m.group(3)).strip().lower()     # Sphinx keeps labels in lower case
+        if label not in numbers:
+            return m.group(0)
+        if m.group(2):
+            number = numbers[label].split(" ", 1)[-1]
+            return m.group(1).replace("{number}", number).replace("%s", number)
+        return numbers[label]
+    return NUMREF.sub(one, text)
+
+
+def live_notebook(nb: dict, numbers: dict[str, str]) -> dict:
+    """The chapter as the in-browser JupyterLab gets it: the Pyodide kernel, figure numbers in the text."""
+    nb.setdefault("metadata", {})["kernelspec"] = {"name": "python", "display_name": "Python (Pyodide)",
+                                                  "language": "python"}
+    for cell in nb.get("cells", []):
+        if cell.get("cell_type") == "markdown":
+            source = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
+            cell["source"] = resolve_numrefs(source, numbers)
+    return nb
+
+
 def build_lite(app: Sphinx, outdir: pathlib.Path) -> dict:
     notebooks = [(pathlib.Path(d).with_suffix(".ipynb"), pathlib.Path(app.env.doc2path(d)))
                  for d in chapter_notebooks(app)]
-    return build_site(notebooks, outdir)
+    return build_site(notebooks, outdir, figure_numbers(app))
 
 
-def build_site(notebooks, outdir: pathlib.Path) -> dict:
+def build_site(notebooks, outdir: pathlib.Path, numbers: dict[str, str] | None = None) -> dict:
     """Write ``outdir/live``: JupyterLite with ``notebooks`` (pairs of site path, source file)."""
     cache = cache_dir()
     t0 = time.perf_counter()
@@ -441,13 +497,16 @@ def build_site(notebooks, outdir: pathlib.Path) -> dict:
         for rel, src in notebooks:
             target = contents / rel
             target.parent.mkdir(parents=True, exist_ok=True)
-            nb = json.loads(pathlib.Path(src).read_text(encoding="utf-8"))
-            # the in-browser kernel's name (the chapters name the desktop one, python3)
-            nb.setdefault("metadata", {})["kernelspec"] = {"name": "python", "display_name": "Python (Pyodide)",
-                                                          "language": "python"}
+            nb = live_notebook(json.loads(pathlib.Path(src).read_text(encoding="utf-8")), numbers or {})
             target.write_text(json.dumps(nb, indent=1, ensure_ascii=False), encoding="utf-8")
         (lite_dir / "jupyter-lite.json").write_text(json.dumps(lite_config(), indent=1))
-        wheels = fetch_pypi(cache, ["jupyterlab-widgets", "jupyterlite-pyodide-kernel"])
+        # the REPL (the embedded explorers) renders no markdown: no MyST there (its plugins want a notebook)
+        (lite_dir / "repl").mkdir(exist_ok=True)
+        (lite_dir / "repl" / "jupyter-lite.json").write_text(json.dumps(
+            {"jupyter-lite-schema-version": 0,
+             "jupyter-config-data": {"disabledExtensions": [*DISABLED_EXTENSIONS, "jupyterlab-myst"]}},
+            indent=1))
+        wheels = fetch_pypi(cache, ["jupyterlab-widgets", "jupyterlite-pyodide-kernel", "jupyterlab-myst"])
         target = outdir / LIVE_DIR
         if target.exists():
             shutil.rmtree(target)
@@ -457,7 +516,8 @@ def build_site(notebooks, outdir: pathlib.Path) -> dict:
                "--ignore-sys-prefix",
                f"--LiteBuildConfig.cache_dir={cache / 'lite-build'}",
                f"--LiteBuildConfig.federated_extensions={wheels['jupyterlite-pyodide-kernel']}",
-               f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-widgets']}"]
+               f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-widgets']}",
+               f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-myst']}"]
         _run(cmd, cwd=tmp)
     size = sum(p.stat().st_size for p in target.rglob("*") if p.is_file())
     summary.update(seconds=time.perf_counter() - t0, site_bytes=size)

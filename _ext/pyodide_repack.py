@@ -13,7 +13,8 @@ under Node.js, see ``pyodide_repack.mjs``, so the bytecode is exactly Pyodide's 
   and the bytecode goes to ``__pycache__/m.cpython-312.pyc``;
 * the bytecode is "unchecked hash-based" (PEP 552): it is used without looking at the source's
   modification time, which the unpacking in the browser does not preserve;
-* ``tests/`` folders are left out (nothing imports them; they were a fifth of the download);
+* ``tests/`` folders are left out (nothing imports them; they were a fifth of the download), and
+  so are the few data files of :data:`DROPPED`;
 * ``extra`` files can be added (the matplotlib font list, so that matplotlib does not rebuild it
   in every new kernel);
 * the ``RECORD`` is rewritten to match, and every entry gets a fixed date, so that the same input
@@ -34,14 +35,19 @@ import warnings
 import zipfile
 
 #: Bump when the repacking changes (it is part of the cache key of a repacked wheel).
-REPACK_VERSION = 1
+REPACK_VERSION = 2
 
 #: The date every entry of a repacked wheel gets (the earliest a zip file can hold).
 FIXED_DATE = (1980, 1, 1, 0, 0, 0)
 
 
-def _is_test_path(name: str) -> bool:
-    return "/tests/" in "/" + name
+#: Data files left out besides ``tests/``: the sample images of the deprecated ``scipy.misc.face``,
+#: ``ascent`` and ``electrocardiogram`` (1.9 MB of the download; nothing in the book loads them).
+DROPPED = ("scipy/misc/face.dat", "scipy/misc/ascent.dat", "scipy/misc/ecg.dat")
+
+
+def _left_out(name: str) -> bool:
+    return "/tests/" in "/" + name or name in DROPPED
 
 
 def _record_line(name: str, data: bytes) -> str:
@@ -82,7 +88,7 @@ def repack_wheel(data: bytes, *, keep_source: bool = False, extra: dict[str, byt
     with zipfile.ZipFile(io.BytesIO(data)) as zin:
         for info in zin.infolist():
             name = info.filename
-            if info.is_dir() or _is_test_path(name):
+            if info.is_dir() or _left_out(name):
                 continue
             if name.endswith(".dist-info/RECORD"):
                 record_name = name

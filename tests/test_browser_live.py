@@ -254,6 +254,13 @@ RUN_STATE_JS = """(path) => {
 }"""
 
 
+FIRST_MARKDOWN_JS = """(path) => {
+  const nb = window.findLiveNotebook(path);
+  const cell = nb.content.widgets.find(c => c.model.type === 'markdown');
+  return cell ? (cell.node.innerText || '') : '';
+}"""
+
+
 def test_chapter_runs_in_jupyterlite(browsers, site):
     """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run."""
     path = f"book/{LAB_CHAPTER}.ipynb"
@@ -282,6 +289,7 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
             lab.evaluate(RUN_ALL_JS, path)
             lab.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=500)
             state = lab.evaluate(RUN_STATE_JS, path)
+            first_markdown = lab.evaluate(FIRST_MARKDOWN_JS, path)
             lab.screenshot(path=str(screenshot_path(f"live_lab_{LAB_CHAPTER}")))
         finally:
             lab.close()
@@ -290,3 +298,6 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
     assert state["pending"] == 0 and state["cells"] > 0, state
     assert refused == [], f"requests off 127.0.0.1: {refused}"
     assert not page_errors(errors + lab_errors, console), errors + lab_errors
+    # MyST is rendered (jupyterlab-myst), as in the book: the objectives box, not its source
+    assert "Learning objectives" in first_markdown, first_markdown[:400]
+    assert ":class:" not in first_markdown and "```" not in first_markdown, first_markdown[:400]

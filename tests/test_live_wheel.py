@@ -149,3 +149,17 @@ def test_explorer_cells_are_found_by_their_call():
     other = "from mechanics import simulate\nexplore_noether()"
     assert book_live.explorer_code(other).startswith("from mechanics.widgets import explore_noether\n")
     assert book_live.explorer_code("print('explore')") is None
+
+
+def test_figure_references_get_the_book_numbers_in_the_live_copies():
+    numbers = {"fig-box": "Fig. 8.2", "fig-map": "Fig. 1.1"}
+    text = ("the box ({numref}`fig-Box`), {numref}`Figure {number} <fig-map>`, "
+            "{numref}`fig-unknown` and {eq}`eq-x` stay")
+    assert book_live.resolve_numrefs(text, numbers) == (
+        "the box (Fig. 8.2), Figure 1.1, {numref}`fig-unknown` and {eq}`eq-x` stay")
+    nb = {"cells": [{"cell_type": "markdown", "source": ["see {numref}`fig-box`\n", "here"]},
+                    {"cell_type": "code", "source": "x = '{numref}`fig-box`'"}], "metadata": {}}
+    out = book_live.live_notebook(nb, numbers)
+    assert out["cells"][0]["source"] == "see Fig. 8.2\nhere"
+    assert out["cells"][1]["source"] == "x = '{numref}`fig-box`'"        # code is not touched
+    assert out["metadata"]["kernelspec"]["name"] == "python"              # the Pyodide kernel
