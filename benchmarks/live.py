@@ -130,11 +130,47 @@ def one_start(browser, base: str, chapter: str, moves: int) -> dict:
     return {"ready_s": ready, "moves_ms": [1000 * t for t in times], "errors": bad, "downloaded_MB": nbytes / 1e6}
 
 
+#: Run in the live REPL by ``--phases``: the time (s since the epoch, the browser's clock) when the
+#: kernel runs its first line, after ``import mechanics.widgets``, and after the explorer is built.
+PHASE_CODE = """import time
+_t = [time.time()]
+import mechanics.widgets
+_t.append(time.time())
+from mechanics.plotting import use_book_style
+use_book_style()
+from mechanics.widgets import {name}
+_w = {name}()
+_t.append(time.time())
+print("PHASES", *_t)
+_w"""
+
+EXPLORER_OF = {"03_2_double_pendulum": "explore_double_pendulum", "03_5_heavy_symmetric_top": "explore_heavy_top",
+               "02_6_euler_equations": "explore_free_rigid_body"}
+
+
+def phases(browser, base: str, chapter: str) -> dict:
+    """Where a start's time goes: page open to kernel ready, the imports, building the explorer."""
+    import urllib.parse
+    code = PHASE_CODE.format(name=EXPLORER_OF[chapter])
+    query = urllib.parse.urlencode({"kernel": "python", "toolbar": "0", "showBanner": "0", "code": code})
+    with browser.page(width=1300, height=1000) as (page, errors):
+        t0 = time.time()
+        page.goto(f"{base}/live/repl/index.html?{query}")
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.jp-OutputArea-output'))"
+                               ".some(o => o.textContent.includes('PHASES'))", timeout=300_000, polling=100)
+        text = page.evaluate("() => Array.from(document.querySelectorAll('.jp-OutputArea-output'))"
+                             ".map(o => o.textContent).join(' ')")
+    ready, imported, built = (float(x) for x in text.split("PHASES", 1)[1].split()[:3])
+    return {"kernel_ready_s": ready - t0, "imports_s": imported - ready, "explorer_s": built - imported}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--html", type=pathlib.Path, default=ROOT / "_build" / "html")
     ap.add_argument("--chapters", nargs="*", default=CHAPTERS)
     ap.add_argument("--moves", type=int, default=7)
+    ap.add_argument("--phases", action="store_true",
+                    help="also split a warm start into kernel start, imports and explorer build")
     args = ap.parse_args(argv)
     results = {"size": site_size(args.html), "chapters": {}}
     with serve(args.html) as base:
@@ -142,13 +178,14 @@ def main(argv=None) -> int:
             with offline_browser() as browser:          # a fresh profile: empty cache
                 cold = one_start(browser, base, chapter, args.moves)
                 warm = one_start(browser, base, chapter, args.moves)
+                split = phases(browser, base, chapter) if args.phases and chapter in EXPLORER_OF else None
                 refused = list(browser.refused)
             moves = cold["moves_ms"] + warm["moves_ms"]
             results["chapters"][chapter] = {
                 "cold_s": cold["ready_s"], "warm_s": warm["ready_s"], "move_ms_median": statistics.median(moves),
                 "move_ms": moves, "cold_downloaded_MB": cold["downloaded_MB"],
                 "warm_downloaded_MB": warm["downloaded_MB"], "errors": cold["errors"] + warm["errors"],
-                "refused": refused}
+                "refused": refused, "warm_phases": split}
     out = ROOT / "benchmarks" / "results" / "live.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=1))
@@ -159,6 +196,13 @@ def main(argv=None) -> int:
         problems = r["errors"] + [f"refused {u}" for u in r["refused"]]
         print(f"{chapter:32s} {r['cold_s']:7.1f} {r['warm_s']:7.1f} {r['move_ms_median']:17.0f} "
               f"{r['cold_downloaded_MB']:8.1f} {r['warm_downloaded_MB']:8.1f}  {'; '.join(problems) or '-'}")
+    if args.phases:
+        print("a warm start, split (the REPL opened directly, no chapter page):")
+        for chapter, r in results["chapters"].items():
+            if r["warm_phases"]:
+                p = r["warm_phases"]
+                print(f"  {chapter:32s} page open to kernel ready {p['kernel_ready_s']:5.1f} s, import mechanics.widgets "
+                      f"{p['imports_s']:4.1f} s, build the explorer {p['explorer_s']:4.1f} s")
     print(f"goals: cold <= {GOALS['cold_s']:.0f} s, warm <= {GOALS['warm_s']:.0f} s, "
           f"median move <= {GOALS['move_ms']:.0f} ms")
     return 0

@@ -31,7 +31,7 @@
     bar.appendChild(link);
     const note = document.createElement("span");
     note.className = "book-live-note";
-    note.textContent = " in-browser JupyterLab; the first start downloads about 70 MB, then works offline";
+    note.textContent = " in-browser JupyterLab; the first start downloads about 80 MB, then works offline";
     bar.appendChild(note);
     article.insertBefore(bar, article.firstChild);
   }
@@ -69,7 +69,7 @@
         } else {
           cell.appendChild(frame);
         }
-        note.textContent = "starting Python in your browser\u2026 (the first start downloads about 75 MB)";
+        note.textContent = "starting Python in your browser\u2026 (the first start downloads about 77 MB)";
         b.disabled = true;
         cell.dataset.bookLive = "started";
         watch(frame, note, cell, performance.now());
