@@ -1308,6 +1308,11 @@ __all__ += ["explore_phase_portrait"]
 
 
 # -- rotating frames: the Foucault pendulum ------------------------------------------------------------
+#: Largest release amplitude over length (about 6 degrees) for which the Foucault explorer draws:
+#: the pendulum's equations are first order in the amplitude.
+MAX_SWING = 0.1
+
+
 def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float = 200.0,
                      n_swings: int = 12, amplitude: float = 1.0) -> Explorer:
     """The Foucault pendulum's track seen from above, on an Earth turning ``speedup`` times faster.
@@ -1320,7 +1325,9 @@ def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float 
     the swing plane's direction at the start and at the end. The title compares the measured
     precession rate (:meth:`~mechanics.FoucaultPendulum.measured_precession_rate`) with
     ``Omega sin(latitude)`` (:attr:`~mechanics.FoucaultPendulum.precession_rate`), positive
-    clockwise seen from above. A zero length shows a message. Fixed axes limits, so a move redraws
+    clockwise seen from above. A zero length shows a message, and so does a length for which the
+    release is not a small swing (``amplitude > 0.1 l``: the equations are those of small swings,
+    :class:`mechanics.FoucaultPendulum`). Fixed axes limits, so a move redraws
     only the track (``Explorer(blit=True)``).
     """
     import numpy as np
@@ -1347,6 +1354,9 @@ def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float 
 
     def update(latitude, l, speedup):
         pend = FoucaultPendulum(l=l, latitude=np.radians(latitude), Omega=speedup * EARTH_OMEGA)
+        if a > MAX_SWING * l:
+            raise ValueError(f"the model is that of small swings (amplitude/l at most {MAX_SWING:g}): a "
+                             f"release {a:g} m out needs l of at least {a / MAX_SWING:g} m (here l = {l:g} m)")
         T = 2 * np.pi / pend.omega0
         t = np.linspace(0.0, n_swings * T, 80 * n_swings + 1)
         tr = pend.simulate([0.0, a, 0.0, 0.0], (0.0, t[-1]), t_eval=t, rtol=1e-9, atol=1e-12 * a)

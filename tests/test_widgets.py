@@ -237,3 +237,13 @@ def test_the_legend_is_pasted_back_at_its_place_over_the_curves():
     rows = slice(h - int(np.ceil(box.y1)), h - int(np.floor(box.y0)))
     cols = slice(int(np.floor(box.x0)), int(np.ceil(box.x1)))
     assert np.mean(np.abs(live[rows, cols] - full[rows, cols])) < 1.0
+
+
+def test_foucault_explorer_refuses_a_release_that_is_not_a_small_swing():
+    ex = widgets.explore_foucault(n_swings=3)          # 1 m release
+    ex.controls["l"].value = 5.0                        # 1 m out on a 5 m string: 11 degrees
+    assert "small swings" in ex.message.value and "at least 10 m" in ex.message.value, ex.message.value
+    n = ex.n_updates
+    ex.controls["l"].value = 10.0                       # 5.7 degrees: drawn
+    assert ex.message.value == "" and ex.n_updates == n + 1
+
