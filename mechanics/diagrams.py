@@ -577,8 +577,9 @@ def driven_damped_pendulum(*, phi=0.7, l=1.0):
 
     Drawn as a plane pendulum with ``phi`` from the downward vertical (bob at
     ``(l sin(phi), -l cos(phi))``), the drive torque about the pivot (a curved arrow,
-    ``gamma omega0^2 cos(omega t)`` per unit moment of inertia) and the damping torque
-    ``-2 beta phi'`` opposing the angular velocity.
+    ``Gamma = gamma m g l cos(omega t)``) and the damping torque ``-2 beta m l^2 phi'`` opposing the
+    angular velocity: the torques of the chapter's text (divided by the moment of inertia ``m l^2``
+    they are the terms of the equation above).
 
     Parameters
     ----------
@@ -591,7 +592,7 @@ def driven_damped_pendulum(*, phi=0.7, l=1.0):
     -------
     matplotlib.figure.Figure
         Labels ``$\\varphi$``, ``$l$``, ``$m$``, ``$m\\mathbf{g}$``, the drive
-        ``$\\gamma\\,\\omega_0^2\\cos\\omega t$`` and the damping ``$-2\\beta\\dot\\varphi$``.
+        ``$\\gamma\\,mgl\\cos\\omega t$`` and the damping ``$-2\\beta\\,ml^2\\dot\\varphi$``.
     """
     phi = _angle("phi", phi)
     l = positive("l", l)
@@ -604,14 +605,14 @@ def driven_damped_pendulum(*, phi=0.7, l=1.0):
     t = np.linspace(np.pi * 0.95, np.pi * 0.05, 60)
     s.path_arrow(0.2 * l * np.column_stack([np.cos(t), np.sin(t)]) + np.array([0, 0.1 * l]), color=FORCE,
                  gid="drive")
-    s.text((0.0, 0.43 * l), r"drive $\gamma\,\omega_0^2\cos\omega t$", color=FORCE, size=FONT - 1)
+    s.text((0.0, 0.43 * l), r"drive $\gamma\,mgl\cos\omega t$", color=FORCE, size=FONT - 1)
     # damping: opposes the velocity of the bob (tangent, direction of increasing phi)
     tangent = np.array([np.cos(phi), np.sin(phi)])
     sgn = -1.0
     a = bob + 0.12 * l * tangent * sgn
     s.arrow(a, a + 0.3 * l * tangent * sgn, color=MOTION, gid="damping")
     s.text(a + 0.3 * l * tangent * sgn + np.array([-0.02 * l, -0.12 * l]),
-           r"damping $-2\beta\dot\varphi$", color=MOTION, size=FONT - 1, ha="right")
+           r"damping $-2\beta\,ml^2\dot\varphi$", color=MOTION, size=FONT - 1, ha="right")
     s.text(bob + 0.2 * l * tangent + np.array([0.0, 0.1 * l]), r"$\dot\varphi$", color=ANGLE, size=FONT - 1)
     s.arrow(bob + 0.1 * l * tangent, bob + 0.3 * l * tangent, color=ANGLE, lw=1.0, head=8, gid="velocity")
     return s.finish()
