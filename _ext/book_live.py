@@ -28,10 +28,12 @@ The cache folder can be moved with ``BOOK_LIVE_CACHE``.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import hashlib
 import json
 import os
 import pathlib
+import posixpath
 import re
 import shutil
 import subprocess
@@ -432,58 +434,123 @@ def lite_config() -> dict:
     }
 
 
-def figure_numbers(app: Sphinx) -> dict[str, str]:
-    """The book's figure labels and the text the HTML book gives their ``{numref}`` ("Fig. 8.2")."""
-    env = app.env
-    fmt = app.config.numfig_format.get("figure", "Fig. %s")
-    out = {}
-    for label, (docname, labelid) in env.get_domain("std").anonlabels.items():
-        number = env.toc_fignumbers.get(docname, {}).get("figure", {}).get(labelid)
-        if number:
-            out[label] = fmt % ".".join(map(str, number))
-    return out
+@dataclasses.dataclass
+class BookRefs:
+    """What the live copies of the chapters need to print the book's cross-references.
 
+    jupyterlab-myst resolves what a notebook defines in its own markdown (its equations, its
+    sections); the rest is written into the live copies at build time (:func:`resolve_refs`):
 
-#: ``{numref}`label``` and ``{numref}`text with {number} <label>```.
-NUMREF = re.compile(r"\{numref\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
-
-
-def resolve_numrefs(text: str, numbers: dict[str, str]) -> str:
-    """``text`` with each ``{numref}`` to a figure of the book replaced by its number, as printed.
-
-    jupyterlab-myst numbers only what a notebook defines in its own markdown; the book's figures
-    are code cells labelled through their metadata, which it does not see, so the live copies of
-    the chapters carry the numbers themselves ("Fig. 8.2"). Unknown labels are left as they are.
+    * ``figures``: label -> "Fig. 8.2" (the book's figures are code cells labelled through their
+      metadata, which jupyterlab-myst does not see);
+    * ``equations``: label -> (docname, "(2.2)"), for ``{eq}`` references to another chapter;
+    * ``labels``: label -> (docname, "Exercise 14.1" or the section's title), for ``{ref}`` to
+      another chapter (an exercise, a correction box, a section);
+    * ``titles``: docname -> title, and ``notebooks``: the docnames that are chapters in the live
+      JupyterLab (a ``{doc}`` link to one of them opens it there; to another page, its title).
     """
-    def one(m):
+
+    figures: dict[str, str] = dataclasses.field(default_factory=dict)
+    equations: dict[str, tuple[str, str]] = dataclasses.field(default_factory=dict)
+    labels: dict[str, tuple[str, str]] = dataclasses.field(default_factory=dict)
+    titles: dict[str, str] = dataclasses.field(default_factory=dict)
+    notebooks: frozenset = frozenset()
+
+    @classmethod
+    def from_sphinx(cls, app: Sphinx) -> "BookRefs":
+        env = app.env
+        fmt = app.config.numfig_format.get("figure", "Fig. %s")
+        figures, equations = {}, {}
+        for label, (docname, labelid) in env.get_domain("std").anonlabels.items():
+            number = env.toc_fignumbers.get(docname, {}).get("figure", {}).get(labelid)
+            if number:
+                figures[label] = fmt % ".".join(map(str, number))
+        for label, (docname, _) in env.get_domain("math").data["objects"].items():
+            number = env.toc_fignumbers.get(docname, {}).get("displaymath", {}).get(f"equation-{label}")
+            if number:
+                equations[label] = (docname, "(" + ".".join(map(str, number)) + ")")
+        labels = {}
+        for label, (docname, labelid, name) in env.get_domain("std").labels.items():
+            number = env.toc_fignumbers.get(docname, {}).get("exercise", {}).get(labelid)
+            labels[label] = (docname, f"Exercise {'.'.join(map(str, number))}" if number else name)
+        titles = {d: t.astext() for d, t in env.titles.items()}
+        return cls(figures, equations, labels, titles, frozenset(chapter_notebooks(app)))
+
+
+#: ``{numref}`label```, ``{numref}`text with {number} <label>```; the same forms for ``{eq}``, ``{doc}``.
+NUMREF = re.compile(r"\{numref\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
+EQREF = re.compile(r"\{eq\}`([^`]+)`")
+DOCREF = re.compile(r"\{doc\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
+REF = re.compile(r"\{ref\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
+
+
+def resolve_refs(text: str, refs: BookRefs, docname: str) -> str:
+    """The markdown ``text`` of chapter ``docname`` with the references jupyterlab-myst cannot
+    resolve written out as the HTML book prints them (see :class:`BookRefs`); what is unknown, or
+    is resolved by jupyterlab-myst itself (an equation of the same chapter), stays as it is."""
+    here = posixpath.dirname(docname)
+
+    def numref(m):
         label = (m.group(2) or m.group(3)).strip().lower()     # Sphinx keeps labels in lower case
-        if label not in numbers:
+        if label not in refs.figures:
             return m.group(0)
         if m.group(2):
-            number = numbers[label].split(" ", 1)[-1]
+            number = refs.figures[label].split(" ", 1)[-1]
             return m.group(1).replace("{number}", number).replace("%s", number)
-        return numbers[label]
-    return NUMREF.sub(one, text)
+        return refs.figures[label]
+
+    def eqref(m):
+        label = m.group(1).strip()
+        target = refs.equations.get(label) or refs.equations.get(label.lower())
+        if target is None or target[0] == docname:
+            return m.group(0)
+        return target[1]
+
+    def link(label, name):
+        if name in refs.notebooks:
+            return f"[{label}]({posixpath.relpath(name, here or '.')}.ipynb)"
+        return label
+
+    def ref(m):
+        text, label = (m.group(1), m.group(2)) if m.group(2) else (None, m.group(3))
+        label = label.strip().lower()
+        if label not in refs.labels or refs.labels[label][0] == docname:
+            return m.group(0)
+        name, printed = refs.labels[label]
+        return link(text or printed, name)
+
+    def docref(m):
+        text, target = (m.group(1), m.group(2)) if m.group(2) else (None, m.group(3))
+        target = target.strip()
+        name = target.lstrip("/") if target.startswith("/") else posixpath.normpath(posixpath.join(here, target))
+        if name not in refs.titles:
+            return m.group(0)
+        return link(text or refs.titles[name], name)
+
+    text = NUMREF.sub(numref, text)
+    text = EQREF.sub(eqref, text)
+    text = REF.sub(ref, text)
+    return DOCREF.sub(docref, text)
 
 
-def live_notebook(nb: dict, numbers: dict[str, str]) -> dict:
-    """The chapter as the in-browser JupyterLab gets it: the Pyodide kernel, figure numbers in the text."""
+def live_notebook(nb: dict, refs: BookRefs, docname: str) -> dict:
+    """The chapter as the in-browser JupyterLab gets it: the Pyodide kernel, the book's references."""
     nb.setdefault("metadata", {})["kernelspec"] = {"name": "python", "display_name": "Python (Pyodide)",
                                                   "language": "python"}
     for cell in nb.get("cells", []):
         if cell.get("cell_type") == "markdown":
             source = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
-            cell["source"] = resolve_numrefs(source, numbers)
+            cell["source"] = resolve_refs(source, refs, docname)
     return nb
 
 
 def build_lite(app: Sphinx, outdir: pathlib.Path) -> dict:
     notebooks = [(pathlib.Path(d).with_suffix(".ipynb"), pathlib.Path(app.env.doc2path(d)))
                  for d in chapter_notebooks(app)]
-    return build_site(notebooks, outdir, figure_numbers(app))
+    return build_site(notebooks, outdir, BookRefs.from_sphinx(app))
 
 
-def build_site(notebooks, outdir: pathlib.Path, numbers: dict[str, str] | None = None) -> dict:
+def build_site(notebooks, outdir: pathlib.Path, refs: BookRefs | None = None) -> dict:
     """Write ``outdir/live``: JupyterLite with ``notebooks`` (pairs of site path, source file)."""
     cache = cache_dir()
     t0 = time.perf_counter()
@@ -497,7 +564,8 @@ def build_site(notebooks, outdir: pathlib.Path, numbers: dict[str, str] | None =
         for rel, src in notebooks:
             target = contents / rel
             target.parent.mkdir(parents=True, exist_ok=True)
-            nb = live_notebook(json.loads(pathlib.Path(src).read_text(encoding="utf-8")), numbers or {})
+            nb = live_notebook(json.loads(pathlib.Path(src).read_text(encoding="utf-8")), refs or BookRefs(),
+                               rel.with_suffix("").as_posix())
             target.write_text(json.dumps(nb, indent=1, ensure_ascii=False), encoding="utf-8")
         (lite_dir / "jupyter-lite.json").write_text(json.dumps(lite_config(), indent=1))
         # the REPL (the embedded explorers) renders no markdown: no MyST there (its plugins want a notebook)

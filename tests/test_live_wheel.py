@@ -151,15 +151,44 @@ def test_explorer_cells_are_found_by_their_call():
     assert book_live.explorer_code("print('explore')") is None
 
 
+REFS = book_live.BookRefs(
+    figures={"fig-box": "Fig. 8.2", "fig-map": "Fig. 1.1"},
+    equations={"eq-here": ("book/02_5_inertia_tensor", "(8.1)"), "eq-gc-steps": ("book/02_2_lagrange_equations", "(2.2)")},
+    labels={"ex-dbl-modes": ("book/03_2_double_pendulum", "Exercise 14.1"),
+            "corr-here": ("book/02_5_inertia_tensor", "Correction to the report")},
+    titles={"book/02_2_lagrange_equations": "Lagrange's equations", "book/02_5_inertia_tensor": "The inertia tensor",
+            "book/notation": "Notation and conventions"},
+    notebooks=frozenset({"book/02_2_lagrange_equations", "book/02_5_inertia_tensor", "book/03_2_double_pendulum"}))
+
+
 def test_figure_references_get_the_book_numbers_in_the_live_copies():
-    numbers = {"fig-box": "Fig. 8.2", "fig-map": "Fig. 1.1"}
     text = ("the box ({numref}`fig-Box`), {numref}`Figure {number} <fig-map>`, "
-            "{numref}`fig-unknown` and {eq}`eq-x` stay")
-    assert book_live.resolve_numrefs(text, numbers) == (
-        "the box (Fig. 8.2), Figure 1.1, {numref}`fig-unknown` and {eq}`eq-x` stay")
+            "{numref}`fig-unknown` stays")
+    assert book_live.resolve_refs(text, REFS, "book/02_5_inertia_tensor") == (
+        "the box (Fig. 8.2), Figure 1.1, {numref}`fig-unknown` stays")
     nb = {"cells": [{"cell_type": "markdown", "source": ["see {numref}`fig-box`\n", "here"]},
                     {"cell_type": "code", "source": "x = '{numref}`fig-box`'"}], "metadata": {}}
-    out = book_live.live_notebook(nb, numbers)
+    out = book_live.live_notebook(nb, REFS, "book/02_5_inertia_tensor")
     assert out["cells"][0]["source"] == "see Fig. 8.2\nhere"
     assert out["cells"][1]["source"] == "x = '{numref}`fig-box`'"        # code is not touched
     assert out["metadata"]["kernelspec"]["name"] == "python"              # the Pyodide kernel
+
+
+def test_equations_of_other_chapters_and_doc_links_are_written_out():
+    here = "book/02_5_inertia_tensor"
+    # another chapter's equation gets the book's number; this chapter's is left to jupyterlab-myst
+    assert book_live.resolve_refs("eq. {eq}`eq-gc-steps` and {eq}`eq-here`", REFS, here) == \
+        "eq. (2.2) and {eq}`eq-here`"
+    # a chapter opens in the live JupyterLab; another page of the book is named by its title
+    assert book_live.resolve_refs("{doc}`02_2_lagrange_equations`", REFS, here) == \
+        "[Lagrange's equations](02_2_lagrange_equations.ipynb)"
+    assert book_live.resolve_refs("{doc}`the derivation <02_2_lagrange_equations>`", REFS, here) == \
+        "[the derivation](02_2_lagrange_equations.ipynb)"
+    assert book_live.resolve_refs("{doc}`/book/notation`", REFS, here) == "Notation and conventions"
+    assert book_live.resolve_refs("{doc}`nowhere`", REFS, here) == "{doc}`nowhere`"
+    # an exercise or a box of another chapter: its number or the given text, linked to that chapter
+    assert book_live.resolve_refs("{ref}`ex-dbl-modes`", REFS, here) == "[Exercise 14.1](03_2_double_pendulum.ipynb)"
+    assert book_live.resolve_refs("{ref}`the hand calculation <ex-dbl-modes>`", REFS, here) == \
+        "[the hand calculation](03_2_double_pendulum.ipynb)"
+    assert book_live.resolve_refs("{ref}`corr-here`", REFS, here) == "{ref}`corr-here`"   # same chapter: myst
+
