@@ -444,8 +444,8 @@ class BookRefs:
     * ``figures``: label -> "Fig. 8.2" (the book's figures are code cells labelled through their
       metadata, which jupyterlab-myst does not see);
     * ``equations``: label -> (docname, "(2.2)"), for ``{eq}`` references to another chapter;
-    * ``labels``: label -> (docname, "Exercise 14.1" or the section's title), for ``{ref}`` to
-      another chapter (an exercise, a correction box, a section);
+    * ``labels``: label -> (docname, "Exercise 14.1", "Theorem 8.1" or the section's title), for
+      ``{ref}`` and ``{prf:ref}`` to another chapter (an exercise, a theorem, a correction box, a section);
     * ``titles``: docname -> title, and ``notebooks``: the docnames that are chapters in the live
       JupyterLab (a ``{doc}`` link to one of them opens it there; to another page, its title).
     """
@@ -473,6 +473,9 @@ class BookRefs:
         for label, (docname, labelid, name) in env.get_domain("std").labels.items():
             number = env.toc_fignumbers.get(docname, {}).get("exercise", {}).get(labelid)
             labels[label] = (docname, f"Exercise {'.'.join(map(str, number))}" if number else name)
+        for docname, kinds in env.toc_fignumbers.items():   # sphinx-proof's theorems ({prf:ref})
+            for labelid, number in kinds.get("theorem", {}).items():
+                labels.setdefault(labelid, (docname, f"Theorem {'.'.join(map(str, number))}"))
         titles = {d: t.astext() for d, t in env.titles.items()}
         return cls(figures, equations, labels, titles, frozenset(chapter_notebooks(app)))
 
@@ -481,7 +484,7 @@ class BookRefs:
 NUMREF = re.compile(r"\{numref\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
 EQREF = re.compile(r"\{eq\}`([^`]+)`")
 DOCREF = re.compile(r"\{doc\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
-REF = re.compile(r"\{ref\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
+REF = re.compile(r"\{(?:ref|prf:ref)\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
 
 
 def resolve_refs(text: str, refs: BookRefs, docname: str) -> str:

@@ -155,6 +155,7 @@ REFS = book_live.BookRefs(
     figures={"fig-box": "Fig. 8.2", "fig-map": "Fig. 1.1"},
     equations={"eq-here": ("book/02_5_inertia_tensor", "(8.1)"), "eq-gc-steps": ("book/02_2_lagrange_equations", "(2.2)")},
     labels={"ex-dbl-modes": ("book/03_2_double_pendulum", "Exercise 14.1"),
+            "thm-triangle": ("book/02_5_inertia_tensor", "Theorem 8.1"),
             "corr-here": ("book/02_5_inertia_tensor", "Correction to the report")},
     titles={"book/02_2_lagrange_equations": "Lagrange's equations", "book/02_5_inertia_tensor": "The inertia tensor",
             "book/notation": "Notation and conventions"},
@@ -191,4 +192,6 @@ def test_equations_of_other_chapters_and_doc_links_are_written_out():
     assert book_live.resolve_refs("{ref}`the hand calculation <ex-dbl-modes>`", REFS, here) == \
         "[the hand calculation](03_2_double_pendulum.ipynb)"
     assert book_live.resolve_refs("{ref}`corr-here`", REFS, here) == "{ref}`corr-here`"   # same chapter: myst
+    assert book_live.resolve_refs("({prf:ref}`thm-triangle`)", REFS, "book/03_2_double_pendulum") == \
+        "([Theorem 8.1](02_5_inertia_tensor.ipynb))"
 
