@@ -14,12 +14,17 @@ Loaded by ``_config.yml`` (``sphinx.local_extensions``) next to ``book_html``. I
    pinned (version and hash, see :data:`SOURCES`) and kept in the gitignored cache
    ``.live-cache/``; every Pyodide binary is checked against the sha256 of the official
    ``pyodide-lock.json`` of that npm release, and a mismatch stops the build
-   (:class:`LiveBuildError`). The site's own ``pyodide-lock.json`` lists only the shipped packages
-   (so ``import mechanics`` loads its dependencies from the site and nothing else).
+   (:class:`LiveBuildError`). Then every wheel is byte-compiled by Pyodide's own Python under
+   Node.js (:func:`repack_site`, ``pyodide_repack.py``), with matplotlib's font list added, so that a
+   new browser kernel does not compile every module it imports. The site's own
+   ``pyodide-lock.json`` lists only the shipped packages, with the sha256 of the repacked wheels (so
+   ``import mechanics`` loads its dependencies from the site and nothing else).
 3. **The JupyterLite site**: ``jupyter lite build`` (jupyterlite-core and jupyterlite-pyodide-kernel,
    pinned in ``pyproject.toml``) writes ``live/`` into the HTML output, with the chapters as its
-   contents, the PyPI fallback of ``piplite`` switched off, and no JupyterLab extension other than the
-   Pyodide kernel and the widget manager (pinned wheels, not whatever the build environment has).
+   contents (their cross-references to figures and to other chapters written out, :class:`BookRefs`),
+   the PyPI fallback of ``piplite`` switched off, and no JupyterLab extension other than the Pyodide
+   kernel, the widget manager and the MyST renderer (pinned wheels, not whatever the build
+   environment has).
 
 ``BOOK_LIVE=0`` in the environment skips 2 and 3 and leaves the buttons out (a quick local build).
 The cache folder can be moved with ``BOOK_LIVE_CACHE``.
