@@ -26,15 +26,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 import contextlib  # noqa: E402
-import functools  # noqa: E402
-import http.server  # noqa: E402
-import shutil  # noqa: E402
-import tempfile  # noqa: E402
-import threading  # noqa: E402
 
-from browser_helpers import CHROMIUM_ARGS, _QuietHandler, chromium_path  # noqa: E402
-from test_browser_live import (DIGEST_JS, IMAGE_JS, MESSAGE_JS, NETWORK_OFF_ARGS,  # noqa: E402
-                               error_outputs, move_slider, start_explorer)
+from browser_helpers import (NETWORK_OFF_ARGS, OfflineBrowser, _QuietHandler, chromium_contexts,  # noqa: E402
+                             serve as _serve)
+from test_browser_live import DIGEST_JS, IMAGE_JS, MESSAGE_JS, error_outputs, move_slider, start_explorer  # noqa: E402
 
 SERVED = {"bytes": 0}
 
@@ -46,53 +41,18 @@ class _CountingHandler(_QuietHandler):
         SERVED["bytes"] += source.tell() - before
 
 
-@contextlib.contextmanager
 def serve(directory: pathlib.Path):
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0),
-                                             functools.partial(_CountingHandler, directory=str(directory)))
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}"
-    finally:
-        server.shutdown()
-        server.server_close()
-
-
-class _Browser:
-    def __init__(self, context):
-        self.context = context
-        self.refused = []
-
-    @contextlib.contextmanager
-    def page(self, *, width=1280, height=800):
-        page = self.context.new_page()
-        page.set_viewport_size({"width": width, "height": height})
-        page.set_default_timeout(300_000)
-        errors = []
-        page.on("pageerror", lambda exc: errors.append(f"pageerror: {exc}"))
-        page.on("requestfailed", lambda r: self.refused.append(r.url) if "127.0.0.1" not in r.url else None)
-        try:
-            yield page, errors
-        finally:
-            page.close()
+    """The book served as in the tests, counting the bytes sent (:data:`SERVED`)."""
+    return _serve(directory, _CountingHandler)
 
 
 @contextlib.contextmanager
 def offline_browser():
-    """Headless Chromium with its own profile, the network off at browser level, the cache on."""
-    from playwright.sync_api import sync_playwright
-    profile = tempfile.mkdtemp(prefix="chromium-bench-")
-    try:
-        with sync_playwright() as pw:
-            context = pw.chromium.launch_persistent_context(
-                profile, executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS + NETWORK_OFF_ARGS,
-                service_workers="block")
-            try:
-                yield _Browser(context)
-            finally:
-                context.close()
-    finally:
-        shutil.rmtree(profile, ignore_errors=True)
+    """Headless Chromium with its own profile, the network off at browser level and the HTTP
+    cache on (no request routing, which would switch the cache off: warm starts read from it)."""
+    with chromium_contexts(extra_args=NETWORK_OFF_ARGS) as (context,):
+        yield OfflineBrowser(context, intercept=False)
+
 
 CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
 GOALS = {"cold_s": 15.0, "warm_s": 5.0, "move_ms": 300.0}

@@ -73,12 +73,20 @@ def is_local_url(url: str) -> bool:
 
 
 class OfflineBrowser:
-    """A headless Chromium with a fresh profile; records refused requests and page errors."""
+    """A headless Chromium context with a fresh profile; records refused requests and page errors.
 
-    def __init__(self, context):
+    With ``intercept`` (the default) every request off this machine is aborted by a Playwright
+    route. Routing switches the browser's HTTP cache off, so the live-book benchmark, which
+    measures warm starts from that cache, passes ``intercept=False`` and relies on
+    :data:`NETWORK_OFF_ARGS` instead; off-host requests that fail are then recorded as they fail.
+    """
+
+    def __init__(self, context, *, intercept: bool = True):
         self.context = context
         self.refused: list[str] = []
-        context.route("**/*", self._route)
+        self.intercept = intercept
+        if intercept:
+            context.route("**/*", self._route)
 
     def _route(self, route):
         url = route.request.url
@@ -98,15 +106,25 @@ class OfflineBrowser:
         page.on("pageerror", lambda exc: errors.append(f"pageerror: {exc}"))
         page.on("console", lambda msg: errors.append(f"console.{msg.type}: {msg.text}")
                 if msg.type == "error" else None)
+        if not self.intercept:
+            page.on("requestfailed", lambda r: None if is_local_url(r.url) else self.refused.append(r.url))
         try:
             yield page, errors
         finally:
             page.close()
 
 
+#: Offline below the page too: every host name fails to resolve and every connection goes to a
+#: closed proxy, except 127.0.0.1 (so requests a service worker makes cannot reach the network).
+NETWORK_OFF_ARGS = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, EXCLUDE localhost",
+                    "--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=127.0.0.1;localhost"]
+
+
 @contextlib.contextmanager
-def offline_browser():
-    """Start headless Chromium (skip/fail as :func:`unavailable` says when it is missing)."""
+def chromium_contexts(service_workers=("block",), *, extra_args=()):
+    """Headless Chromium contexts from one Playwright, one per entry of ``service_workers``
+    (``"block"`` or ``"allow"``), each with a fresh profile (skip/fail as :func:`unavailable`
+    says when Chromium or Playwright is missing)."""
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:  # pragma: no cover
@@ -114,18 +132,68 @@ def offline_browser():
     exe = chromium_path()
     if exe is None:
         unavailable("chromium not found (Debian: apt-get install chromium)")
-    profile = tempfile.mkdtemp(prefix="chromium-profile-")
+    profiles = [tempfile.mkdtemp(prefix="chromium-profile-") for _ in service_workers]
     try:
         with sync_playwright() as pw:
-            context = pw.chromium.launch_persistent_context(
-                profile, executable_path=exe, headless=True, args=CHROMIUM_ARGS,
-                timeout=PAGE_TIMEOUT_MS, service_workers="block")
+            contexts = [pw.chromium.launch_persistent_context(
+                profile, executable_path=exe, headless=True, args=CHROMIUM_ARGS + list(extra_args),
+                timeout=PAGE_TIMEOUT_MS, service_workers=mode) for profile, mode in zip(profiles, service_workers)]
             try:
-                yield OfflineBrowser(context)
+                yield contexts
             finally:
-                context.close()
+                for context in contexts:
+                    context.close()
     finally:
-        shutil.rmtree(profile, ignore_errors=True)
+        for profile in profiles:
+            shutil.rmtree(profile, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def offline_browser():
+    """Start headless Chromium, every request off this machine refused (:class:`OfflineBrowser`)."""
+    with chromium_contexts() as (context,):
+        yield OfflineBrowser(context)
+
+
+# --------------------------------------------------------------------------- driving JupyterLab
+# In-page helpers shared by the desktop JupyterLab test and the in-browser (JupyterLite) one.
+# The notebook panel of a chapter is found by path, not "current widget" (robust to restored tabs).
+FIND_NB = """window.findTestNotebook = (path) => {
+  const app = window.jupyterapp;
+  if (!app || !app.shell) return null;
+  for (const w of app.shell.widgets('main')) {
+    if (w.context && w.context.path === path && w.content && w.sessionContext) return w;
+  }
+  return null;
+};"""
+
+RUN_ALL_JS = """async (path) => {
+  const app = window.jupyterapp;
+  const nb = window.findTestNotebook(path);
+  app.shell.activateById(nb.id);
+  await app.commands.execute('notebook:clear-all-cell-outputs');
+  app.commands.execute('notebook:run-all-cells');  // not awaited: the test waits on the cells
+  return true;
+}"""
+
+RUN_STATE_JS = """(path) => {
+  const nb = window.findTestNotebook(path);
+  const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
+  if (!kernel) return {done: false, errors: [], pending: -1, status: 'no kernel'};
+  const cells = nb.content.widgets.filter(c => c.model.type === 'code');
+  const errors = [];
+  cells.forEach((c, i) => c.model.outputs.toJSON().forEach(o => {
+    if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
+  }));
+  // (cells outside the window may not be rendered: read the models, the prompt only if drawn)
+  const pending = cells.filter(c => {
+    const prompt = c.node && c.node.querySelector('.jp-InputPrompt');
+    return c.model.executionCount === null || c.model.executionState === 'running' ||
+           (!!prompt && prompt.textContent.includes('*'));
+  });
+  return {done: kernel.status === 'idle' && (pending.length === 0 || errors.length > 0),
+          errors, pending: pending.length, cells: cells.length, status: kernel.status};
+}"""
 
 
 def screenshot_path(name: str) -> pathlib.Path:
@@ -146,10 +214,12 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
 
 
 @contextlib.contextmanager
-def serve(directory: pathlib.Path):
+def serve(directory: pathlib.Path, handler: type = None):
     """Serve ``directory`` over http on 127.0.0.1 (a free port), the way a reader's host serves it;
-    yields the base URL. (From file:// Chromium forbids the fetches the search page makes.)"""
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(_QuietHandler, directory=str(directory)))
+    yields the base URL. (From file:// Chromium forbids the fetches the search page makes.)
+    ``handler``: a subclass of the static handler (the benchmark's counts the bytes served)."""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0),
+                                             functools.partial(handler or _QuietHandler, directory=str(directory)))
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     try:

@@ -27,7 +27,7 @@ import warnings
 
 import pytest
 
-from browser_helpers import ROOT, in_ci, offline_browser, screenshot_path
+from browser_helpers import FIND_NB, ROOT, RUN_ALL_JS, RUN_STATE_JS, in_ci, offline_browser, screenshot_path
 
 pytestmark = pytest.mark.browser
 
@@ -120,16 +120,6 @@ def lab():
 
 
 # --------------------------------------------------------------------------- in-page helpers
-# The notebook panel of the chapter (found by path, not "current widget": robust to restored tabs).
-FIND_NB = """window.findTestNotebook = (path) => {
-  const app = window.jupyterapp;
-  if (!app || !app.shell) return null;
-  for (const w of app.shell.widgets('main')) {
-    if (w.context && w.context.path === path && w.content && w.sessionContext) return w;
-  }
-  return null;
-};"""
-
 NOTEBOOK_READY_JS = """(path) => {
   // A synchronous predicate (wait_for_function treats a Promise as true).
   const nb = window.findTestNotebook(path);
@@ -137,30 +127,6 @@ NOTEBOOK_READY_JS = """(path) => {
   const kernel = nb.sessionContext.session && nb.sessionContext.session.kernel;
   return !!kernel && kernel.connectionStatus === 'connected' && kernel.status === 'idle' &&
          nb.content.widgets.length > 0;
-}"""
-
-RUN_ALL_JS = """async (path) => {
-  const app = window.jupyterapp;
-  const nb = window.findTestNotebook(path);
-  app.shell.activateById(nb.id);
-  await app.commands.execute('notebook:clear-all-cell-outputs');
-  app.commands.execute('notebook:run-all-cells');  // not awaited: the test waits on the cells
-  return true;
-}"""
-
-RUN_STATE_JS = """(path) => {
-  const nb = window.findTestNotebook(path);
-  const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
-  if (!kernel) return {done: false, errors: [], pending: -1, status: 'no kernel'};
-  const cells = nb.content.widgets.filter(c => c.model.type === 'code');
-  const errors = [];
-  cells.forEach((c, i) => c.model.outputs.toJSON().forEach(o => {
-    if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
-  }));
-  const pending = cells.filter(c => c.model.executionCount === null ||
-                                   c.node.querySelector('.jp-InputPrompt').textContent.includes('*'));
-  return {done: kernel.status === 'idle' && (pending.length === 0 || errors.length > 0),
-          errors, pending: pending.length, status: kernel.status};
 }"""
 
 MARK_EXPLORER_JS = r"""(path) => {

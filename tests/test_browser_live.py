@@ -16,14 +16,12 @@ from __future__ import annotations
 import contextlib
 import os
 import pathlib
-import shutil
-import tempfile
 import urllib.parse
 
 import pytest
 
-from browser_helpers import (serve, CHROMIUM_ARGS, PAGE_TIMEOUT_MS, ROOT, OfflineBrowser, chromium_path, screenshot_path,
-                             unavailable)
+from browser_helpers import (FIND_NB, NETWORK_OFF_ARGS, ROOT, RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser,
+                             chromium_contexts, screenshot_path, serve, unavailable)
 
 pytestmark = pytest.mark.browser
 
@@ -53,12 +51,6 @@ def site():
         yield base
 
 
-#: Offline below the page too: every host name fails to resolve and every connection goes to a
-#: closed proxy, except 127.0.0.1 (so requests a service worker makes cannot reach the network).
-NETWORK_OFF_ARGS = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, EXCLUDE localhost",
-                    "--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=127.0.0.1;localhost"]
-
-
 @contextlib.contextmanager
 def offline_browsers():
     """Two headless Chromiums from one Playwright (one per thread is allowed), each with a fresh
@@ -69,27 +61,8 @@ def offline_browsers():
       kernel its files through it); since a service worker's own requests may bypass the request
       filter, the network is also switched off in the browser itself (:data:`NETWORK_OFF_ARGS`).
     """
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:  # pragma: no cover
-        unavailable("the Python playwright client is not installed")
-    exe = chromium_path()
-    if exe is None:
-        unavailable("chromium not found (Debian: apt-get install chromium)")
-    profiles = [tempfile.mkdtemp(prefix="chromium-profile-") for _ in range(2)]
-    try:
-        with sync_playwright() as pw:
-            contexts = [pw.chromium.launch_persistent_context(
-                profile, executable_path=exe, headless=True, args=CHROMIUM_ARGS + NETWORK_OFF_ARGS,
-                timeout=PAGE_TIMEOUT_MS, service_workers=mode) for profile, mode in zip(profiles, ("block", "allow"))]
-            try:
-                yield {"blocked": OfflineBrowser(contexts[0]), "with_sw": OfflineBrowser(contexts[1])}
-            finally:
-                for context in contexts:
-                    context.close()
-    finally:
-        for profile in profiles:
-            shutil.rmtree(profile, ignore_errors=True)
+    with chromium_contexts(("block", "allow"), extra_args=NETWORK_OFF_ARGS) as (blocked, with_sw):
+        yield {"blocked": OfflineBrowser(blocked), "with_sw": OfflineBrowser(with_sw)}
 
 
 @pytest.fixture(scope="module")
@@ -210,52 +183,18 @@ def test_explorer_runs_live(browsers, site, chapter):
 
 
 # --------------------------------------------------------------------------- the full JupyterLab
-FIND_NB = """window.findLiveNotebook = (path) => {
-  const app = window.jupyterapp;
-  if (!app || !app.shell) return null;
-  for (const w of app.shell.widgets('main')) {
-    if (w.context && w.context.path === path && w.content && w.sessionContext) return w;
-  }
-  return null;
-};"""
 NOTEBOOK_READY_JS = """(path) => {
-  const nb = window.findLiveNotebook && window.findLiveNotebook(path);
+  const nb = window.findTestNotebook && window.findTestNotebook(path);
   if (!nb || !nb.context.isReady) return false;
   const kernel = nb.sessionContext.session && nb.sessionContext.session.kernel;
   // A JupyterLite kernel reports its status only once it has started: connected is enough here,
   // the cells queue until it is ready.
   return !!kernel && kernel.connectionStatus === 'connected' && nb.content.widgets.length > 0;
 }"""
-RUN_ALL_JS = """async (path) => {
-  const app = window.jupyterapp;
-  const nb = window.findLiveNotebook(path);
-  app.shell.activateById(nb.id);
-  await app.commands.execute('notebook:clear-all-cell-outputs');
-  app.commands.execute('notebook:run-all-cells');  // not awaited: the test waits on the cells
-  return true;
-}"""
-RUN_STATE_JS = """(path) => {
-  const nb = window.findLiveNotebook(path);
-  const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
-  if (!kernel) return {done: false, errors: [], pending: -1, status: 'no kernel'};
-  const cells = nb.content.widgets.filter(c => c.model.type === 'code');
-  const errors = [];
-  cells.forEach((c, i) => c.model.outputs.toJSON().forEach(o => {
-    if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
-  }));
-  // (cells outside the window may not be rendered: read the models, the prompt only if drawn)
-  const pending = cells.filter(c => {
-    const prompt = c.node && c.node.querySelector('.jp-InputPrompt');
-    return c.model.executionCount === null || c.model.executionState === 'running' ||
-           (!!prompt && prompt.textContent.includes('*'));
-  });
-  return {done: kernel.status === 'idle' && (pending.length === 0 || errors.length > 0),
-          errors, pending: pending.length, cells: cells.length, status: kernel.status};
-}"""
 
 
 FIRST_MARKDOWN_JS = """(path) => {
-  const nb = window.findLiveNotebook(path);
+  const nb = window.findTestNotebook(path);
   const cell = nb.content.widgets.find(c => c.model.type === 'markdown');
   return cell ? (cell.node.innerText || '') : '';
 }"""
@@ -283,7 +222,7 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
         lab.on("console", lambda m: lab_errors.append(f"console.error: {m.text}") if m.type == "error" else None)
         try:
             lab.wait_for_load_state("load")
-            if not lab.evaluate("() => typeof window.findLiveNotebook === 'function'"):
+            if not lab.evaluate("() => typeof window.findTestNotebook === 'function'"):
                 lab.evaluate(FIND_NB)
             lab.wait_for_function(NOTEBOOK_READY_JS, arg=path, timeout=LIVE_READY_MS, polling=500)
             lab.evaluate(RUN_ALL_JS, path)
