@@ -90,28 +90,32 @@ def one_start(browser, base: str, chapter: str, moves: int) -> dict:
     return {"ready_s": ready, "moves_ms": [1000 * t for t in times], "errors": bad, "downloaded_MB": nbytes / 1e6}
 
 
-#: Run in the live REPL by ``--phases``: the time (s since the epoch, the browser's clock) when the
-#: kernel runs its first line, after ``import mechanics.widgets``, and after the explorer is built.
-PHASE_CODE = """import time
-_t = [time.time()]
-import mechanics.widgets
-_t.append(time.time())
-from mechanics.plotting import use_book_style
-use_book_style()
-from mechanics.widgets import {name}
-_w = {name}()
-_t.append(time.time())
-print("PHASES", *_t)
-_w"""
-
-EXPLORER_OF = {"03_2_double_pendulum": "explore_double_pendulum", "03_5_heavy_symmetric_top": "explore_heavy_top",
-               "02_6_euler_equations": "explore_free_rigid_body"}
+def page_explorer_code(html: pathlib.Path, chapter: str) -> str:
+    """The code the chapter's first "Run this explorer live" button runs (from the built page)."""
+    import re
+    text = (html / "book" / f"{chapter}.html").read_text(encoding="utf-8")
+    match = re.search(r"window\.BOOK_LIVE = (\{.*?\});", text)
+    if match is None or not json.loads(match.group(1))["explorers"]:
+        raise SystemExit(f"book/{chapter}.html has no live explorer")
+    return json.loads(match.group(1))["explorers"][0]
 
 
-def phases(browser, base: str, chapter: str) -> dict:
+def phase_code(code: str) -> str:
+    """``code`` (an explorer cell ending in the explorer call) with clock readings (s since the
+    epoch, the browser's clock) when the kernel runs its first line, after ``import
+    mechanics.widgets``, and after the explorer is built, printed on a line ``PHASES t0 t1 t2``."""
+    import ast
+    last = ast.parse(code).body[-1]
+    lines = code.splitlines()
+    head, call = "\n".join(lines[:last.lineno - 1]), "\n".join(lines[last.lineno - 1:])
+    return (f"import time\n_t = [time.time()]\nimport mechanics.widgets\n_t.append(time.time())\n"
+            f"{head}\n_w = {call}\n_t.append(time.time())\nprint('PHASES', *_t)\n_w")
+
+
+def phases(browser, base: str, html: pathlib.Path, chapter: str) -> dict:
     """Where a start's time goes: page open to kernel ready, the imports, building the explorer."""
     import urllib.parse
-    code = PHASE_CODE.format(name=EXPLORER_OF[chapter])
+    code = phase_code(page_explorer_code(html, chapter))
     query = urllib.parse.urlencode({"kernel": "python", "toolbar": "0", "showBanner": "0", "code": code})
     with browser.page(width=1300, height=1000) as (page, errors):
         t0 = time.time()
@@ -138,7 +142,7 @@ def main(argv=None) -> int:
             with offline_browser() as browser:          # a fresh profile: empty cache
                 cold = one_start(browser, base, chapter, args.moves)
                 warm = one_start(browser, base, chapter, args.moves)
-                split = phases(browser, base, chapter) if args.phases and chapter in EXPLORER_OF else None
+                split = phases(browser, base, args.html, chapter) if args.phases else None
                 refused = list(browser.refused)
             moves = cold["moves_ms"] + warm["moves_ms"]
             results["chapters"][chapter] = {

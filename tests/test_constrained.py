@@ -1,5 +1,5 @@
 """Constrained systems: the Cartesian pendulum's rod tension from its multiplier, the bead on a
-spinning hoop on both sides of its bifurcation, and the frequency of a time series."""
+spinning hoop on both sides of its bifurcation."""
 
 import numpy as np
 import pytest
@@ -82,10 +82,7 @@ def test_hoop_rejects_bad_parameters():
         hoop_effective_potential(0.1, np.nan)
 
 
-def test_oscillation_frequency_of_a_sine():
-    t = np.linspace(0.0, 10.0, 5001)
-    assert oscillation_frequency(t, 0.3 + np.sin(2.7 * t + 0.4)) == pytest.approx(2.7, rel=1e-6)
-    with pytest.raises(ValueError, match="cross"):
-        oscillation_frequency(t, t)
-    with pytest.raises(ValueError, match="shape"):
-        oscillation_frequency(t, t[:-1])
+def test_oscillation_frequency_is_the_one_of_mechanics_oscillations():
+    """Re-exported for the constraints chapter; its own tests are in test_oscillations.py."""
+    from mechanics import oscillations
+    assert oscillation_frequency is oscillations.oscillation_frequency
