@@ -144,12 +144,19 @@ class LagrangianSystem:
         The generalised coordinates ``q_1(t), ..., q_n(t)``.
     t : sympy.Symbol
         The time symbol.
-    constraints : sympy expression or sequence of them, optional
+    constraints : sympy expression, relational, or sequence of them, optional
         Holonomic constraints ``g_k(q, t) = 0`` (an expression ``g_k``, or ``Eq(lhs, rhs)``
-        meaning ``lhs - rhs = 0``). Each must involve the coordinates and none may involve
-        the velocities. They are enforced by Lagrange multipliers ``lambda_k(t)``
+        meaning ``lhs - rhs = 0``), and one-sided ones: ``Ge(a, b)`` (or ``Gt``) keeps
+        ``g_k = a - b >= 0``, ``Le(a, b)`` (or ``Lt``) keeps ``g_k = b - a >= 0``; for example
+        ``Ge(x**2 + y**2, R**2)``, a particle outside a sphere, or ``Le(x**2 + y**2, l**2)``, a
+        bob on a string. Each must involve the coordinates and none may involve the
+        velocities. They are enforced by Lagrange multipliers ``lambda_k(t)``
         (:attr:`multipliers`); the generalised constraint force on ``q_i`` is
-        ``sum_k lambda_k dg_k/dq_i``.
+        ``sum_k lambda_k dg_k/dq_i``. A one-sided constraint is stored as its ``g_k`` (the
+        equations treat it as ``g_k = 0``, the form it has while it holds); since ``dg_k/dq``
+        points into the allowed region, ``lambda_k >= 0`` means that it pushes, and
+        :meth:`NumericLagrangianSystem.simulate` lets it go where ``lambda_k`` would turn
+        negative.
     dissipation : sympy expression, default 0
         A Rayleigh dissipation function ``R(q, q', t) >= 0``; each equation gains
         ``+ dR/dq'_i`` (for ``R = b q'^2 / 2`` the friction force ``-b q'``). A function that
@@ -164,8 +171,17 @@ class LagrangianSystem:
         If a coordinate is not a function of ``t`` alone, the mass matrix
         ``d^2 L / dq'_i dq'_j`` is singular (the Lagrangian is not regular, so the
         accelerations are not determined by the equations), a constraint does not
-        involve the coordinates, involves the velocities or depends on the others, or the
+        involve the coordinates, involves the velocities or depends on the others, is a
+        relational that is not an equation or inequality (``Ne``) or a truth value, or the
         dissipation function is negative.
+
+    Attributes
+    ----------
+    constraints : list of sympy expressions
+        The constraint functions ``g_k`` (``g_k = 0``; ``g_k >= 0`` for the one-sided ones).
+    unilateral : list of int
+        Indices (into :attr:`constraints`, from 0) of the one-sided constraints ``g_k >= 0``;
+        empty if all are equations.
 
     Notes
     -----
@@ -204,24 +220,46 @@ class LagrangianSystem:
 
     # -- input checks ------------------------------------------------------------------------
     def _check_constraints(self, constraints) -> list:
+        """The constraint functions ``g_k`` (``g_k = 0``, or ``g_k >= 0`` for a one-sided one).
+
+        Also sets :attr:`unilateral`, the indices of the one-sided constraints: ``Ge(a, b)`` and
+        ``Gt(a, b)`` become ``g = a - b >= 0``, ``Le(a, b)`` and ``Lt(a, b)`` become ``g = b - a >= 0``.
+        """
+        self.unilateral = []
         if constraints is None:
             return []
         if isinstance(constraints, (sp.Basic, int, float)):
             constraints = [constraints]
         out = []
         for k, g in enumerate(constraints):
+            relation = "= 0"
+            if isinstance(g, (bool, sp.logic.boolalg.BooleanAtom)):
+                raise ValueError(
+                    f"constraint {k + 1} is {g!r}, a truth value (an inequality sympy could decide "
+                    "by itself?); give g(q, t) = 0 as an expression or Eq, or a one-sided g(q, t) >= 0 "
+                    "as Ge/Le of the coordinates")
             if isinstance(g, sp.Equality):
                 g = g.lhs - g.rhs
+            elif isinstance(g, (sp.GreaterThan, sp.StrictGreaterThan)):
+                g, relation = g.lhs - g.rhs, ">= 0"
+            elif isinstance(g, (sp.LessThan, sp.StrictLessThan)):
+                g, relation = g.rhs - g.lhs, ">= 0"
+            elif isinstance(g, sp.core.relational.Relational):
+                raise ValueError(
+                    f"constraint {k + 1}, {g}, is neither an equation nor an inequality; a constraint "
+                    "is g(q, t) = 0 (an expression or Eq) or one-sided, Ge/Gt (a >= b) or Le/Lt (a <= b)")
             g = _check_lagrangian(g, self.coordinates, self.t, strict=True, name=f"constraint {k + 1}")
             gs = self._to_symbols(g)
             if gs.free_symbols & set(self._u):
                 raise ValueError(
-                    f"constraint {k + 1}, {g} = 0, depends on the velocities; only holonomic "
-                    "constraints g(q, t) = 0 are supported")
+                    f"constraint {k + 1}, {g} {relation}, depends on the velocities; only holonomic "
+                    "constraints g(q, t) = 0 and one-sided g(q, t) >= 0 are supported")
             if not gs.free_symbols & set(self._q):
                 raise ValueError(
-                    f"constraint {k + 1}, {g} = 0, does not involve the coordinates "
+                    f"constraint {k + 1}, {g} {relation}, does not involve the coordinates "
                     f"{[str(q) for q in self.coordinates]}; a constraint must restrict the motion")
+            if relation != "= 0":
+                self.unilateral.append(k)
             out.append(g)
         if len(out) >= len(self.coordinates):
             raise ValueError(f"{len(out)} constraints on {len(self.coordinates)} coordinates leave no "
@@ -762,9 +800,16 @@ class NumericLagrangianSystem:
 
         Pass a :class:`~mechanics.Trajectory`, or times ``t`` and states ``y`` (``(2n,)`` or
         ``(2n, N)``). Computed from the equations of motion without the stabilisation terms.
+        For a trajectory in which one-sided constraints were released (``info["active"]``, see
+        :meth:`simulate`) each sample is computed with the constraints active there, and a
+        released constraint's multiplier is 0; times and states alone are always computed with
+        every constraint active.
         """
         if not self.m:
             raise ValueError("the system has no constraints, hence no multipliers")
+        if y is None and isinstance(trajectory, Trajectory) and "active" in trajectory.info:
+            from ._unilateral import multipliers_with_releases
+            return multipliers_with_releases(self, trajectory)
         t, Y, single = self._columns(trajectory, y)
         out = np.empty((self.m, Y.shape[1]))
         for k in range(Y.shape[1]):
@@ -776,10 +821,11 @@ class NumericLagrangianSystem:
 
         Pass a :class:`~mechanics.Trajectory` (or times and states, as in :meth:`multiplier_values`).
         For Cartesian coordinates these are the Cartesian components of the constraint force
-        (for the pendulum, the rod's pull on the bob).
+        (for the pendulum, the rod's pull on the bob). After the release of a one-sided
+        constraint (:meth:`simulate`) its force is 0.
         """
         t, Y, single = self._columns(trajectory, y)
-        lam = self.multiplier_values(t, Y)
+        lam = self.multiplier_values(trajectory) if y is None else self.multiplier_values(t, Y)
         J = self._evaluate(self._code.G, t, Y[:self.n])  # (m, n, N)
         out = np.einsum("kiN,kN->iN", J, lam)
         return out[:, 0] if single else out
@@ -828,7 +874,8 @@ class NumericLagrangianSystem:
         """
         t, Y, single = self._columns(trajectory, y)
         f = self._code.energy_rate
-        lam = self.multiplier_values(t, Y) if self.m else np.zeros((0, Y.shape[1]))
+        lam = (self.multiplier_values(trajectory) if y is None else self.multiplier_values(t, Y)) if self.m \
+            else np.zeros((0, Y.shape[1]))
         n = self.n
         out = np.array([float(f(t[k], Y[:n, k], Y[n:, k], lam[:, k], self._params)) for k in range(Y.shape[1])])
         return out[0] if single else out
@@ -842,11 +889,67 @@ class NumericLagrangianSystem:
         Baumgarte stabilisation), which keeps the constraint residual at the round-off level
         over long runs.
 
+        One-sided constraints ``g_k >= 0`` (:attr:`LagrangianSystem.unilateral`): one that ``y0``
+        touches (``g_k = 0``, ``g_k' = 0``) holds as long as its multiplier pushes,
+        ``lambda_k >= 0`` (the exact multiplier, without the stabilisation terms). At the
+        instant ``lambda_k`` would turn negative (the constraint would have to pull) it is
+        released: the motion continues as that of the same Lagrangian without it, to the end
+        of ``t_span``, and the samples (``t_eval`` honoured on both sides) are stitched into
+        one :class:`~mechanics.Trajectory`. One that ``y0`` does not touch (``g_k > 0``, or
+        ``g_k = 0`` moving away) starts released. A start where it would already have to
+        pull releases it at ``t0``. ``Trajectory.info`` then holds
+
+        * ``"released"``: list of ``(t, k)``, the release times and constraint indices (from 0);
+        * ``"contact"``: ``[]``, or ``[(t, k)]`` if the free motion reached ``g_k = 0`` again
+          (the particle falls back onto the surface, the slack string tightens). That would
+          be an impact, which is not modelled: **the trajectory stops at that instant** (its
+          last sample, when ``t_eval`` is not given; no samples after it);
+        * ``"active"``: bool array ``(m, N)``, which constraints held at each sample (a sample
+          at a release instant belongs to the motion before it).
+
+        :meth:`multiplier_values`, :meth:`constraint_forces` and :meth:`energy_rate` of such a
+        trajectory use the constraints active at each sample, and give 0 for a released one;
+        :meth:`constraint_residual` gives every ``g_k``, so for a released one the gap
+        ``g_k > 0``. One-sided constraints need an integrator that locates events (not
+        ``method="gauss-legendre"``), forward time (``t1 > t0``), and no ``events`` option.
+        A penetration shallower than ``1e-8 (1 + |q|)`` in the coordinates is not counted as
+        a contact.
+
         Raises
         ------
         ValueError
-            If ``y0`` has the wrong shape, or violates a constraint (the message gives the residual).
+            If ``y0`` has the wrong shape, or violates a constraint (the message gives the
+            residual): for a one-sided constraint, if ``y0`` lies in its forbidden region
+            ``g_k < 0``, or on its surface moving into it.
+
+        Examples
+        --------
+        A particle sliding from rest near the top of a smooth sphere leaves it where
+        ``cos(theta) = (2/3) cos(theta0)``:
+
+        >>> import numpy as np, sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, g, R = sp.symbols("t m g R", positive=True)
+        >>> x, y = sp.Function("x")(t), sp.Function("y")(t)
+        >>> L = m * (x.diff(t)**2 + y.diff(t)**2) / 2 - m * g * y
+        >>> ball = LagrangianSystem(L, [x, y], t, constraints=[sp.Ge(x**2 + y**2, R**2)])
+        >>> ball.unilateral
+        [0]
+        >>> num = ball.to_numeric({m: 1.0, g: 9.81, R: 1.0})
+        >>> th0 = 0.1
+        >>> run = num.simulate([np.sin(th0), np.cos(th0), 0.0, 0.0], (0.0, 2.0))
+        >>> (t_release, k), = run.info["released"]
+        >>> x_r, y_r = run.y[:2, run.t == t_release][:, 0]
+        >>> print(f"{y_r:.6f} {2 / 3 * np.cos(th0):.6f} {k}")
+        0.663338 0.663338 0
         """
+        if self.system.unilateral:
+            from ._unilateral import simulate_unilateral
+            return simulate_unilateral(self, self._state(y0, "y0"), t_span, t_eval, options)
+        return self._simulate_active(y0, t_span, t_eval, **options)
+
+    def _simulate_active(self, y0, t_span, t_eval=None, **options) -> Trajectory:
+        """:meth:`simulate` with every constraint held as an equation ``g_k = 0``."""
         y0 = self._state(y0, "y0")
         if self.m and np.all(np.isfinite(y0)):
             t0 = float(t_span[0]) if np.ndim(t_span) == 1 and len(t_span) == 2 else 0.0
