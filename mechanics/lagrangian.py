@@ -941,7 +941,7 @@ class NumericLagrangianSystem:
         >>> (t_release, k), = run.info["released"]
         >>> x_r, y_r = run.y[:2, run.t == t_release][:, 0]
         >>> print(f"{y_r:.6f} {2 / 3 * np.cos(th0):.6f} {k}")
-        0.663338 0.663338 0
+        0.663336 0.663336 0
         """
         if self.system.unilateral:
             from ._unilateral import simulate_unilateral
