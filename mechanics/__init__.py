@@ -21,10 +21,9 @@ from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrang
 from .hamiltonian import HamiltonianSystem, NumericHamiltonianSystem, legendre_transform, poisson_bracket
 from .small_oscillations import NormalModes, normal_modes
 from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
-                             driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
-                             polar_to_cartesian)
-from .noether import (energy_balance, energy_balance_residual, noether_charge, partial_t, relative_drift,
-                      total_derivative)
+                             driven_spherical_pendulum_lagrangian, polar_to_cartesian)
+from .noether import (energy_balance, energy_balance_residual, energy_function, generalised_momentum, noether_charge,
+                      partial_t, relative_drift, total_derivative)
 from .pendulums import (DoublePendulum, DrivenDampedPendulum, FoucaultPendulum, SphericalPendulum, bifurcation_diagram,
                         double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
                         driven_damped_pendulum_lagrangian,

@@ -159,7 +159,7 @@ class HamiltonianSystem:
         ValueError
             If a parameter has no value, a value is not finite, or a key is unknown.
         """
-        from .lagrangian import _called_from_package
+        from ._common import _called_from_package
         return NumericHamiltonianSystem(self, parameter_values or {}, _background=not _called_from_package())
 
     def __repr__(self) -> str:
@@ -174,7 +174,7 @@ class NumericHamiltonianSystem:
     """
 
     def __init__(self, system: HamiltonianSystem, parameter_values: Mapping, *, _background: bool = False):
-        from .lagrangian import _match_parameters
+        from ._common import _match_parameters
         self.system = system
         self.n = n = system.n
         subs = _match_parameters(system.parameters, parameter_values)

@@ -24,7 +24,6 @@ State convention of the numeric system: ``y = (q_1, ..., q_n, qdot_1, ..., qdot_
 
 from __future__ import annotations
 
-import sys
 import weakref
 from functools import cached_property
 from typing import Mapping, Sequence
@@ -33,6 +32,7 @@ import numpy as np
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
+from ._common import _called_from_package, _match_parameters
 from ._compiled import CompiledRHS, plain_function
 from ._validation import finite
 from .integrate import Trajectory, simulate as _simulate
@@ -112,16 +112,6 @@ def euler_lagrange(L, coordinates, t) -> list:
     coords = _check_coordinates(coordinates, t)
     L = _check_lagrangian(L, coords, t, strict=False)
     return [sp.Eq(sp.diff(sp.diff(L, q.diff(t)), t) - sp.diff(L, q), 0) for q in coords]
-
-
-def _called_from_package(depth: int = 2) -> bool:
-    """True if the caller ``depth`` frames up is a module of this package (not user code)."""
-    try:
-        frame = sys._getframe(depth)
-    except (AttributeError, ValueError):  # pragma: no cover - no frame introspection
-        return False
-    name = frame.f_globals.get("__name__", "") or ""
-    return name.startswith("mechanics.") or name == "mechanics"
 
 
 def _sample_points(rng, n_points, n_q, n_params):
@@ -576,40 +566,6 @@ class LagrangianSystem:
         names = ", ".join(str(q.func) for q in self.coordinates)
         extra = f", constraints={len(self.constraints)}" if self.constraints else ""
         return f"LagrangianSystem(coordinates=[{names}]{extra})"
-
-
-def _match_parameters(params: set, parameter_values: Mapping) -> dict:
-    """``{symbol: float}`` from values keyed by symbol or by name (ValueError naming what is wrong)."""
-    by_name = {}
-    for p in params:
-        by_name.setdefault(str(p), []).append(p)
-    subs = {}
-    for key, value in dict(parameter_values).items():
-        # keyed by symbol or by name; a symbol whose assumptions differ from the
-        # Lagrangian's (Symbol('m') vs Symbol('m', positive=True)) matches by name
-        sym = key if isinstance(key, sp.Symbol) and key in params else None
-        if sym is None:
-            same = by_name.get(str(key), [])
-            if len(same) > 1:
-                raise ValueError(f"parameter name {str(key)!r} is ambiguous (symbols with different "
-                                 "assumptions share it); key the value by the symbol itself")
-            sym = same[0] if same else None
-        if sym is None:
-            raise ValueError(f"unknown parameter {key!r}; the Lagrangian's parameters are "
-                             f"{sorted(map(str, params))}")
-        if sym in subs:
-            raise ValueError(f"parameter {key} is given twice")
-        try:
-            v = complex(value)
-        except (TypeError, ValueError):
-            raise ValueError(f"parameter {key} must be a real number, got {value!r}") from None
-        if v.imag != 0:
-            raise ValueError(f"parameter {key} must be real, got {value!r}")
-        subs[sym] = finite(f"parameter {key}", v.real)
-    missing = params - set(subs)
-    if missing:
-        raise ValueError(f"parameters left without values: {sorted(map(str, missing))}")
-    return subs
 
 
 class NumericLagrangianSystem:

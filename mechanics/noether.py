@@ -8,7 +8,10 @@ function ``H(q, q', t)`` of the state and the time:
   exactly when it vanishes;
 * the **explicit** (partial) derivative ``dH/dt`` at fixed ``q`` and ``q'`` (:func:`partial_t`).
 
-Also here: the Noether charge of a one-parameter family of transformations
+The numeric energy function ``h(t, y) = sum q' dL/dq' - L`` (:func:`energy_function`) and
+generalised momentum ``p(t, y) = dL/dq'`` (:func:`generalised_momentum`) of any system, also when
+``L`` depends on ``t`` (their symbolic forms are :attr:`LagrangianSystem.energy_function` and
+:attr:`LagrangianSystem.momenta`). Also here: the Noether charge of a one-parameter family of transformations
 (:func:`noether_charge`), the energy-balance identity ``dh/dt = -dL/dt (partial)``
 (:func:`energy_balance_residual` symbolically, :func:`energy_balance` along a trajectory) and
 the relative drift of a sampled quantity (:func:`relative_drift`).
@@ -26,16 +29,99 @@ import sympy as sp
 
 from .integrate import Trajectory
 from .lagrangian import LagrangianSystem
-from .simple_systems import _lambdify_state, energy_function
+from ._common import _lambdify_state
 
 __all__ = ["total_derivative", "partial_t", "noether_charge", "energy_balance_residual",
-           "energy_balance", "relative_drift"]
+           "energy_balance", "relative_drift", "energy_function", "generalised_momentum"]
 
 
 def _check_system(system) -> LagrangianSystem:
     if not isinstance(system, LagrangianSystem):
         raise ValueError(f"system must be a LagrangianSystem, got {type(system).__name__}")
     return system
+
+
+def energy_function(system: LagrangianSystem, parameter_values: Mapping | None = None):
+    """Numeric energy function ``h(t, y) = sum q' dL/dq' - L``, also for time-dependent ``L``.
+
+    The numeric form of :attr:`LagrangianSystem.energy_function`. Where ``L`` depends explicitly
+    on ``t`` this ``h`` is defined but not conserved: ``dh/dt = -dL/dt`` (partial derivative)
+    along the motion (:func:`energy_balance`); where it does not, ``h`` is the conserved energy.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The system.
+    parameter_values : mapping, optional
+        Numeric value of every parameter of ``L``, keyed by symbol or by name (as for
+        ``system.to_numeric``).
+
+    Returns
+    -------
+    callable
+        ``h(t, y)`` in J: ``y = (q_1..q_n, q'_1..q'_n)`` of shape ``(2n,)`` or ``(2n, N)``, ``t`` a
+        scalar or of shape ``(N,)``; the result has the broadcast shape (``()`` or ``(N,)``).
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not a :class:`LagrangianSystem`, a parameter has no value or a value is
+        not finite; the returned function raises it for a ``y`` of the wrong shape.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, energy_function
+    >>> t, m, k = sp.symbols("t m k", positive=True); x = sp.Function("x")(t)
+    >>> spring = LagrangianSystem(m * x.diff(t)**2 / 2 - k * x**2 / 2, [x], t)
+    >>> h = energy_function(spring, {"m": 2.0, "k": 8.0})
+    >>> float(h(0.0, [0.5, 1.0]))            # m x'^2/2 + k x^2/2
+    2.0
+    """
+    system = _check_system(system)
+    return _lambdify_state(system, system.energy_function, parameter_values or {})
+
+
+def generalised_momentum(system: LagrangianSystem, coordinate, parameter_values: Mapping | None = None):
+    """Numeric generalised momentum ``p(t, y) = dL/dq'`` of one coordinate.
+
+    The numeric form of ``system.momenta[coordinate]``; conserved along every motion when the
+    coordinate is cyclic (:attr:`LagrangianSystem.conserved_momenta`).
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The system.
+    coordinate : sympy function of t
+        One of ``system.coordinates``, e.g. ``phi(t)``.
+    parameter_values : mapping, optional
+        Numeric value of every parameter of ``L`` (as for ``system.to_numeric``).
+
+    Returns
+    -------
+    callable
+        ``p(t, y)`` (kg m^2/s for an angle, kg m/s for a length), called like the function
+        returned by :func:`energy_function`.
+
+    Raises
+    ------
+    ValueError
+        If ``coordinate`` is not a coordinate of ``system``, ``system`` is not a
+        :class:`LagrangianSystem` or a parameter value is missing or not finite.
+
+    Examples
+    --------
+    >>> from mechanics import central_force_lagrangian, generalised_momentum
+    >>> polar = central_force_lagrangian("polar")
+    >>> r, phi = polar.coordinates
+    >>> p_phi = generalised_momentum(polar, phi, {"m": 2.0, "k": 1.0})
+    >>> float(p_phi(0.0, [1.5, 0.0, 0.0, 0.4]))     # m r^2 phi'
+    1.8
+    """
+    system = _check_system(system)
+    if coordinate not in system.coordinates:
+        raise ValueError(f"coordinate {coordinate} is not one of {system.coordinates}")
+    return _lambdify_state(system, system.momenta[coordinate], parameter_values or {})
 
 
 def total_derivative(system: LagrangianSystem, expr):

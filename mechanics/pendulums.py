@@ -988,3 +988,128 @@ class FoucaultPendulum:
     def __repr__(self) -> str:
         return (f"FoucaultPendulum(l={self.l:g}, g={self.g:g}, latitude={self.latitude:g}, "
                 f"Omega={self.Omega:g})")
+
+
+# ------------------------------------------------------------------------------------------------
+# The plane pendulum with a constraint: Cartesian coordinates, the rod tension, the bobs' energies
+# ------------------------------------------------------------------------------------------------
+@lru_cache(maxsize=None)
+def cartesian_pendulum() -> LagrangianSystem:
+    """The plane pendulum in the bob's Cartesian coordinates, with one holonomic constraint.
+
+    ``L = m (x'^2 + y'^2)/2 - m g y`` with ``g_1 = (x^2 + y^2 - l^2)/2 = 0`` (pivot at the origin,
+    ``y`` upwards, so the bob hangs at ``(0, -l)``). The multiplier ``lambda_1`` gives the
+    constraint force ``lambda_1 (x, y)`` on the bob; the rod tension (positive when the rod pulls
+    towards the pivot) is ``T = -lambda_1 l`` (compare :func:`pendulum_tension`).
+
+    Returns
+    -------
+    LagrangianSystem
+        Coordinates ``x(t), y(t)``, state ``y = (x, y, x', y')`` (m, m/s), one constraint and its
+        multiplier ``lambda_1(t)``; parameters the sympy symbols ``m`` (kg), ``g`` (m/s^2) and
+        ``l`` (m), all positive. The same (cached) object on every call.
+
+    Examples
+    --------
+    >>> from mechanics.pendulums import cartesian_pendulum
+    >>> pend = cartesian_pendulum()
+    >>> pend.multipliers
+    [lambda_1(t)]
+    >>> [eq.lhs for eq in pend.equations[:2]]
+    [m*Derivative(x(t), (t, 2)) - lambda_1(t)*x(t), g*m + m*Derivative(y(t), (t, 2)) - lambda_1(t)*y(t)]
+    """
+    t = sp.Symbol("t")
+    m, g, l = sp.symbols("m g l", positive=True)
+    x, y = sp.Function("x")(t), sp.Function("y")(t)
+    L = m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2 - m * g * y
+    return LagrangianSystem(L, [x, y], t, constraints=[(x ** 2 + y ** 2 - l ** 2) / 2])
+
+
+def pendulum_tension(theta, theta_dot, *, m: float = 1.0, g: float = 9.81, l: float = 1.0):
+    """Rod tension of the plane pendulum, ``T = m (g cos(theta) + l theta'^2)`` in N.
+
+    The weight's component along the rod plus the centripetal force; positive when the rod pulls
+    the bob towards the pivot.
+
+    Parameters
+    ----------
+    theta : float or array_like
+        Angle of the rod from the downward vertical (rad).
+    theta_dot : float or array_like
+        Its rate (rad/s); broadcast with ``theta``.
+    m : float, default 1
+        Mass of the bob (kg), ``> 0``.
+    g : float, default 9.81
+        Gravitational acceleration (m/s^2), finite.
+    l : float, default 1
+        Length of the rod (m), ``> 0``.
+
+    Returns
+    -------
+    float or ndarray
+        The tension (N), broadcast shape of ``theta`` and ``theta_dot``.
+
+    Raises
+    ------
+    ValueError
+        If ``m`` or ``l`` is not positive or ``g`` is not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.pendulums import pendulum_tension
+    >>> round(float(pendulum_tension(0.0, 2.0, m=0.5)), 6)      # m (g + l theta'^2) at the bottom
+    6.905
+    >>> round(float(pendulum_tension(np.pi / 3, 0.0)), 6)       # a turning point: m g cos(theta)
+    4.905
+    """
+    from ._validation import finite
+
+    m, l = positive("m", m), positive("l", l)
+    g = finite("g", g)
+    return m * (g * np.cos(theta) + l * np.asarray(theta_dot, dtype=float) ** 2)
+
+
+def bob_energies(pendulum, y) -> np.ndarray:
+    """Energies ``m_a |v_a|^2/2 + m_a g h_a`` of the two bobs of a double pendulum, in J.
+
+    Heights ``h_a`` are counted from each bob's rest position, so both energies are zero at rest;
+    their sum is the pendulum's energy relative to rest (the rods' forces move energy between the
+    bobs, which shows the exchange between the normal modes).
+
+    Parameters
+    ----------
+    pendulum : DoublePendulum
+        Supplies ``m1, m2`` (kg), ``l1, l2`` (m) and ``g`` (m/s^2).
+    y : array_like, shape (4,) or (4, N)
+        States ``(theta1, theta2, omega1, omega2)`` (rad, rad/s).
+
+    Returns
+    -------
+    ndarray, shape (2,) or (2, N)
+        The energies of bob 1 and bob 2 (J).
+
+    Raises
+    ------
+    ValueError
+        If ``y`` does not have 4 rows.
+
+    Examples
+    --------
+    >>> from mechanics.pendulums import DoublePendulum, bob_energies
+    >>> [round(float(e), 6) for e in bob_energies(DoublePendulum(), [0.3, 0.0, 0.0, 0.0])]
+    [0.438149, 0.438149]
+    """
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 0 or y.shape[0] != 4:
+        raise ValueError(f"y must have shape (4,) or (4, N) = (theta1, theta2, omega1, omega2), got {y.shape}")
+    th1, th2, w1, w2 = y
+    l1, l2, m1, m2, g = pendulum.l1, pendulum.l2, pendulum.m1, pendulum.m2, pendulum.g
+    v1 = (l1 * w1) ** 2
+    v2 = v1 + (l2 * w2) ** 2 + 2 * l1 * l2 * w1 * w2 * np.cos(th1 - th2)
+    h1 = l1 * (1 - np.cos(th1))
+    h2 = h1 + l2 * (1 - np.cos(th2))
+    return np.array([0.5 * m1 * v1 + m1 * g * h1, 0.5 * m2 * v2 + m2 * g * h2])
+
+
+__all__ += ["cartesian_pendulum", "pendulum_tension", "bob_energies"]

@@ -6,9 +6,10 @@
 * The spherical pendulum whose string length is driven, ``l(t) = l0 (1 + a sin(omega t))``:
   ``L`` depends explicitly on ``t`` (no conserved energy) while ``phi`` stays cyclic
   (``p_phi`` conserved), the counterexample of report section 2.1.5.
-* :func:`energy_function`: the numeric energy function ``h = sum q' dL/dq' - L`` of any
-  :class:`~mechanics.LagrangianSystem`, also when ``L`` depends on ``t`` (where it is not
-  conserved and :attr:`LagrangianSystem.energy` is ``None``).
+
+The generic numeric helpers ``energy_function`` and ``generalised_momentum`` that used to live
+here are in :mod:`mechanics.noether` (and :mod:`mechanics`); the old import path still works,
+with a ``DeprecationWarning``.
 
 State vectors are ``y = (q_1..q_n, q'_1..q'_n)``: ``(x, y, x', y')``, ``(r, phi, r', phi')``,
 ``(theta, phi, theta', phi')``. SI units.
@@ -18,17 +19,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Mapping
 
 import numpy as np
 import sympy as sp
 
+from ._common import _moved
 from ._validation import finite_array, positive
 from .lagrangian import LagrangianSystem
 
 __all__ = ["central_force_lagrangian", "polar_to_cartesian", "CoordinateComparison",
-           "central_force_in_two_coordinates", "driven_spherical_pendulum_lagrangian",
-           "energy_function", "generalised_momentum"]
+           "central_force_in_two_coordinates", "driven_spherical_pendulum_lagrangian"]
 
 
 @lru_cache(maxsize=None)
@@ -137,38 +137,10 @@ def driven_spherical_pendulum_lagrangian() -> LagrangianSystem:
     return LagrangianSystem(T - m * g * r[2], [th, ph], t)
 
 
-def _lambdify_state(system: LagrangianSystem, expr, parameter_values: Mapping):
-    """Numeric ``f(t, y)`` (``y`` of shape ``(2n,)`` or ``(2n, N)``) of a symbolic state function."""
-    numeric = system.to_numeric(parameter_values)  # validates the parameter values
-    subs = {p: numeric.parameter_values[str(p)] for p in system.parameters}
-    n = len(system.coordinates)
-    q, u = sp.symbols(f"q0:{n}"), sp.symbols(f"u0:{n}")
-    plain = sp.sympify(expr).subs(dict(zip(system.velocities, u))).subs(dict(zip(system.coordinates, q)))
-    f = sp.lambdify((system.t, q, u), plain.subs(subs), modules="numpy", cse=True)
+_MOVES = {
+    "energy_function": "mechanics.noether",
+    "generalised_momentum": "mechanics.noether",
+    "_lambdify_state": "mechanics._common",
+}
 
-    def evaluate(t, y):
-        s = np.asarray(y, dtype=float)
-        if s.ndim == 0 or s.shape[0] != 2 * n:
-            raise ValueError(f"y must have shape ({2 * n},) or ({2 * n}, N), got {s.shape}")
-        out = np.asarray(f(np.asarray(t, dtype=float), s[:n], s[n:]), dtype=float)
-        return np.broadcast_to(out, np.broadcast_shapes(np.shape(t), s.shape[1:])).copy()
-
-    return evaluate
-
-
-def energy_function(system: LagrangianSystem, parameter_values: Mapping | None = None):
-    """Numeric energy function ``h(t, y) = sum q' dL/dq' - L``, also for time-dependent ``L``.
-
-    Returns a callable ``h(t, y)``; ``y`` has shape ``(2n,)`` or ``(2n, N)`` and ``t`` is a
-    scalar or has shape ``(N,)``. Where ``L`` depends explicitly on ``t`` this ``h`` is
-    defined but not conserved: ``dh/dt = -dL/dt`` (partial derivative) along the motion.
-    """
-    return _lambdify_state(system, system.energy_function, parameter_values or {})
-
-
-def generalised_momentum(system: LagrangianSystem, coordinate, parameter_values: Mapping | None = None):
-    """Numeric ``p(t, y) = dL/dq'`` of one coordinate (a callable like :func:`energy_function`)."""
-    if coordinate not in system.coordinates:
-        raise ValueError(f"coordinate {coordinate} is not one of {system.coordinates}")
-    return _lambdify_state(system, system.momenta[coordinate], parameter_values or {})
-
+__getattr__ = _moved(__name__, _MOVES)

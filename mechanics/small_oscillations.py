@@ -178,7 +178,7 @@ def normal_modes(system, equilibrium, parameter_values: Mapping | None = None) -
         that act as gyroscopic (or magnetic) forces at the equilibrium, or the system has
         constraints, dissipation, forces or an explicit time dependence.
     """
-    from .lagrangian import _match_parameters
+    from ._common import _match_parameters
 
     if system.constraints:
         raise ValueError("normal_modes needs independent coordinates: eliminate the constraints first")

@@ -723,3 +723,135 @@ def simulated_period(top, y0, t_end, n=20001):
     shift = np.where(curvature != 0, 0.5 * (y_a - y_c) / np.where(curvature != 0, curvature, 1.0), 0.0)
     t_max = tr.t[k] + shift * dt                                                # parabolic refinement
     return float(np.mean(np.diff(t_max)))
+
+
+# ------------------------------------------------------------------------------------------------
+# The heavy top near steady precession: the two rates, Routh's reduction and the nutation mode
+# ------------------------------------------------------------------------------------------------
+def steady_precession_rates(top, theta0: float, omega3: float) -> tuple:
+    """The slow and the fast rate ``phi'`` (rad/s) of steady precession of a heavy top.
+
+    Roots of ``I1 cos(theta0) phi'^2 - I3 omega3 phi' + M g l = 0`` (the ``theta`` equation with
+    ``theta'' = theta' = 0``).
+
+    Parameters
+    ----------
+    top : HeavySymmetricTop
+        Supplies ``I1``, ``I3`` (kg m^2) and ``mgl`` (J).
+    theta0 : float
+        Tilt of the figure axis from the upward vertical (rad), strictly between 0 and ``pi/2``.
+    omega3 : float
+        Spin ``omega3 = psi' + phi' cos(theta)`` about the figure axis (rad/s).
+
+    Returns
+    -------
+    (slow, fast) : tuple of float
+        The two precession rates (rad/s), ordered by magnitude.
+
+    Raises
+    ------
+    ValueError
+        If ``theta0`` is outside ``(0, pi/2)`` or the spin is too slow for steady precession
+        (``I3^2 omega3^2 < 4 I1 M g l cos(theta0)``; the message gives the least spin).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.tops import HeavySymmetricTop, steady_precession_rates
+    >>> top = HeavySymmetricTop(I1=2.33e-3, I3=1.25e-4, M=0.1, l=0.15)
+    >>> [round(r, 4) for r in steady_precession_rates(top, np.pi / 3, 100 * np.pi)]
+    [4.2942, 29.4139]
+    """
+    theta0 = in_range("theta0", theta0, 0.0, np.pi / 2)
+    if theta0 in (0.0, np.pi / 2):
+        raise ValueError(f"theta0 must lie strictly between 0 and pi/2, got {theta0!r}")
+    omega3 = finite("omega3", omega3)
+    a, b, c = top.I1 * np.cos(theta0), -top.I3 * omega3, top.mgl
+    disc = b * b - 4 * a * c
+    if disc < 0:
+        least = 2 * np.sqrt(top.I1 * top.mgl * np.cos(theta0)) / top.I3
+        raise ValueError(f"omega3 = {omega3:.6g} rad/s is too slow for steady precession at theta0 = "
+                         f"{theta0:.6g} rad: |omega3| must be at least {least:.6g} rad/s")
+    root = np.sqrt(disc)
+    q = -0.5 * (b + np.copysign(root, b))        # the stable form of the quadratic formula
+    r1, r2 = q / a, c / q
+    slow, fast = sorted((r1, r2), key=abs)
+    return float(slow), float(fast)
+
+
+@lru_cache(maxsize=None)
+def reduced_top_lagrangian() -> LagrangianSystem:
+    """Routh's reduction of the heavy symmetric top: ``L = I1 theta'^2/2 - V_eff(theta)``.
+
+    ``V_eff = (p_phi - p_psi cos(theta))^2 / (2 I1 sin^2(theta)) + M g l cos(theta)``, with the
+    conserved momenta ``p_phi``, ``p_psi`` as parameters. Its equilibria are the tilts of steady
+    precession; its normal mode about one is the nutation (:func:`nutation_frequency`). The
+    constant ``p_psi^2/(2 I3)`` is left out.
+
+    Returns
+    -------
+    LagrangianSystem
+        One coordinate ``theta(t)`` (from the upward vertical), state ``y = (theta, theta')``;
+        parameters the sympy symbols ``I_1`` (kg m^2), ``M`` (kg), ``g`` (m/s^2), ``l`` (m)
+        (positive) and ``p_phi``, ``p_psi`` (J s, real). The same (cached) object on every call.
+
+    Examples
+    --------
+    >>> from mechanics.tops import reduced_top_lagrangian
+    >>> sorted(map(str, reduced_top_lagrangian().parameters))
+    ['I_1', 'M', 'g', 'l', 'p_phi', 'p_psi']
+    """
+    t = sp.Symbol("t")
+    I1, M, g, l = sp.symbols("I_1 M g l", positive=True)
+    p_phi, p_psi = sp.symbols("p_phi p_psi", real=True)
+    theta = sp.Function("theta")(t)
+    V_eff = (p_phi - p_psi * sp.cos(theta)) ** 2 / (2 * I1 * sp.sin(theta) ** 2) + M * g * l * sp.cos(theta)
+    return LagrangianSystem(I1 * theta.diff(t) ** 2 / 2 - V_eff, [theta], t)
+
+
+def nutation_frequency(top, theta0: float, phi_dot: float, omega3: float) -> float:
+    """Angular frequency (rad/s) of small nutations about steady precession at ``(theta0, phi_dot)``.
+
+    ``omega_n^2 = [(I3 omega3 - 2 I1 phi' cos(theta0))^2 + I1^2 phi'^2 sin^2(theta0)] / I1^2``, the
+    curvature of ``V_eff`` at its minimum divided by ``I1`` (for a fast top and slow precession it
+    tends to ``I3 omega3 / I1``).
+
+    Parameters
+    ----------
+    top : HeavySymmetricTop
+        Supplies ``I1`` and ``I3`` (kg m^2), both ``> 0``.
+    theta0 : float
+        Tilt of steady precession from the upward vertical (rad).
+    phi_dot : float
+        A rate of steady precession at ``theta0`` (rad/s), from :func:`steady_precession_rates`;
+        this is not checked.
+    omega3 : float
+        Spin about the figure axis (rad/s).
+
+    Returns
+    -------
+    float
+        The nutation frequency (rad/s).
+
+    Raises
+    ------
+    ValueError
+        If an angle or rate is not finite, or ``I1`` or ``I3`` is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.tops import HeavySymmetricTop, nutation_frequency, steady_precession_rates
+    >>> top = HeavySymmetricTop(I1=2.33e-3, I3=1.25e-4, M=0.1, l=0.15)
+    >>> slow, fast = steady_precession_rates(top, np.pi / 3, 100 * np.pi)
+    >>> round(nutation_frequency(top, np.pi / 3, slow, 100 * np.pi), 4)
+    13.0988
+    """
+    theta0, phi_dot, omega3 = finite("theta0", theta0), finite("phi_dot", phi_dot), finite("omega3", omega3)
+    I1, I3 = positive("I1", top.I1), positive("I3", top.I3)
+    w2 = ((I3 * omega3 - 2 * I1 * phi_dot * np.cos(theta0)) ** 2
+          + (I1 * phi_dot * np.sin(theta0)) ** 2) / I1 ** 2
+    return float(np.sqrt(w2))
+
+
+__all__ += ["steady_precession_rates", "reduced_top_lagrangian", "nutation_frequency"]

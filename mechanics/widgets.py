@@ -657,7 +657,7 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
 def _state_functions(system, expressions):
     """Numeric ``f(t, y, parameter_values)`` of symbolic state functions, compiled once.
 
-    Like :func:`mechanics.simple_systems.energy_function` and ``generalised_momentum`` (which
+    Like :func:`mechanics.noether.energy_function` and ``generalised_momentum`` (which
     substitute the parameter values and compile again for every parameter set), but with the
     parameters as arguments, so that a slider move of a parameter compiles nothing.
     """
@@ -1066,7 +1066,7 @@ __all__.append("explore_driven_pendulum")
 # -- constraints: the bead on a spinning hoop --------------------------------------------------------
 def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: float = 0.0, R: float = 1.0,
                          g: float = 9.81, t_max: float = 10.0) -> Explorer:
-    """Explorer of the bead on a hoop spun about its vertical diameter (:func:`mechanics.constrained.bead_on_hoop`).
+    """Explorer of the bead on a hoop spun about its vertical diameter (:func:`mechanics.hoop.bead_on_hoop`).
 
     Sliders: the spin rate ``omega`` (rad/s), the initial angle ``theta0`` from the bottom of the
     hoop (rad) and rate ``theta_dot0`` (rad/s), and the radius ``R`` (m); mass 1 kg. Panels: the
@@ -1080,7 +1080,7 @@ def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: fl
     import numpy as np
     from matplotlib.figure import Figure
 
-    from .constrained import bead_on_hoop, hoop_effective_potential, hoop_equilibria
+    from .hoop import bead_on_hoop, hoop_effective_potential, hoop_equilibria
 
     system = bead_on_hoop()
     fig = Figure(figsize=(10.0, 3.8), layout="none")   # fixed margins: a layout engine would cost most of each redraw

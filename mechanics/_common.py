@@ -1,0 +1,113 @@
+"""Private helpers that several modules of the package share.
+
+Nothing here is public API. The helpers sit in one private module so that the deriving modules
+(:mod:`mechanics.lagrangian`, :mod:`mechanics.hamiltonian`, :mod:`mechanics.small_oscillations`,
+:mod:`mechanics.noether`) can use them without importing each other: this module imports no
+other module of the package except :mod:`mechanics._validation`, and takes systems by duck typing.
+
+* :func:`_match_parameters`: ``{symbol: float}`` from parameter values keyed by symbol or name.
+* :func:`_lambdify_state`: the numeric ``f(t, y)`` of a symbolic function of a system's state.
+* :func:`_called_from_package`: whether the caller is a module of this package.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+
+from ._validation import finite
+
+__all__: list = []
+
+
+def _match_parameters(params: set, parameter_values: Mapping) -> dict:
+    """``{symbol: float}`` from values keyed by symbol or by name (ValueError naming what is wrong)."""
+    by_name = {}
+    for p in params:
+        by_name.setdefault(str(p), []).append(p)
+    subs = {}
+    for key, value in dict(parameter_values).items():
+        # keyed by symbol or by name; a symbol whose assumptions differ from the
+        # Lagrangian's (Symbol('m') vs Symbol('m', positive=True)) matches by name
+        sym = key if isinstance(key, sp.Symbol) and key in params else None
+        if sym is None:
+            same = by_name.get(str(key), [])
+            if len(same) > 1:
+                raise ValueError(f"parameter name {str(key)!r} is ambiguous (symbols with different "
+                                 "assumptions share it); key the value by the symbol itself")
+            sym = same[0] if same else None
+        if sym is None:
+            raise ValueError(f"unknown parameter {key!r}; the Lagrangian's parameters are "
+                             f"{sorted(map(str, params))}")
+        if sym in subs:
+            raise ValueError(f"parameter {key} is given twice")
+        try:
+            v = complex(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"parameter {key} must be a real number, got {value!r}") from None
+        if v.imag != 0:
+            raise ValueError(f"parameter {key} must be real, got {value!r}")
+        subs[sym] = finite(f"parameter {key}", v.real)
+    missing = params - set(subs)
+    if missing:
+        raise ValueError(f"parameters left without values: {sorted(map(str, missing))}")
+    return subs
+
+
+def _lambdify_state(system, expr, parameter_values: Mapping):
+    """Numeric ``f(t, y)`` (``y`` of shape ``(2n,)`` or ``(2n, N)``) of a symbolic state function.
+
+    ``system`` is a :class:`~mechanics.LagrangianSystem` (used by duck typing: ``to_numeric``,
+    ``parameters``, ``coordinates``, ``velocities``, ``t``); ``expr`` a sympy expression in its
+    coordinates ``q(t)``, velocities ``q'(t)``, ``t`` and parameters. The parameter values are
+    validated as by ``system.to_numeric``.
+    """
+    numeric = system.to_numeric(parameter_values)  # validates the parameter values
+    subs = {p: numeric.parameter_values[str(p)] for p in system.parameters}
+    n = len(system.coordinates)
+    q, u = sp.symbols(f"q0:{n}"), sp.symbols(f"u0:{n}")
+    plain = sp.sympify(expr).subs(dict(zip(system.velocities, u))).subs(dict(zip(system.coordinates, q)))
+    f = sp.lambdify((system.t, q, u), plain.subs(subs), modules="numpy", cse=True)
+
+    def evaluate(t, y):
+        s = np.asarray(y, dtype=float)
+        if s.ndim == 0 or s.shape[0] != 2 * n:
+            raise ValueError(f"y must have shape ({2 * n},) or ({2 * n}, N), got {s.shape}")
+        out = np.asarray(f(np.asarray(t, dtype=float), s[:n], s[n:]), dtype=float)
+        return np.broadcast_to(out, np.broadcast_shapes(np.shape(t), s.shape[1:])).copy()
+
+    return evaluate
+
+
+def _called_from_package(depth: int = 2) -> bool:
+    """True if the caller ``depth`` frames up is a module of this package (not user code)."""
+    try:
+        frame = sys._getframe(depth)
+    except (AttributeError, ValueError):  # pragma: no cover - no frame introspection
+        return False
+    name = frame.f_globals.get("__name__", "") or ""
+    return name.startswith("mechanics.") or name == "mechanics"
+
+
+def _moved(module: str, moves: Mapping[str, str]):
+    """Module ``__getattr__`` of a shim: names that moved to other modules, with a DeprecationWarning.
+
+    ``moves`` maps each old name of ``module`` (e.g. ``"mechanics.constrained"``) to the module
+    it now lives in (e.g. ``"mechanics.hoop"``). Looking the name up warns (pointing at the
+    caller's line) and returns the object of the new module itself, so ``is`` comparisons hold.
+    """
+    import importlib
+    import warnings
+
+    def __getattr__(name: str):
+        target = moves.get(name)
+        if target is None:
+            raise AttributeError(f"module {module!r} has no attribute {name!r}")
+        warnings.warn(f"{module}.{name} has moved to {target}.{name}; import it from there "
+                      f"(the old name will be removed)", DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(target), name)
+
+    return __getattr__
