@@ -92,12 +92,13 @@ def _called_from_package(depth: int = 2) -> bool:
     return name.startswith("mechanics.") or name == "mechanics"
 
 
-def _moved(module: str, moves: Mapping[str, str]):
-    """Module ``__getattr__`` of a shim: names that moved to other modules, with a DeprecationWarning.
+def _moved(module: str, moves: Mapping[str, object]):
+    """Module ``__getattr__`` of a shim: names that moved or were renamed, with a DeprecationWarning.
 
     ``moves`` maps each old name of ``module`` (e.g. ``"mechanics.constrained"``) to the module
-    it now lives in (e.g. ``"mechanics.hoop"``). Looking the name up warns (pointing at the
-    caller's line) and returns the object of the new module itself, so ``is`` comparisons hold.
+    it now lives in (e.g. ``"mechanics.hoop"``), or to a pair ``(module, new_name)`` when it was
+    also renamed. Looking the old name up warns (pointing at the caller's line) and returns the
+    object itself, so ``is`` comparisons with the new name hold.
     """
     import importlib
     import warnings
@@ -106,8 +107,9 @@ def _moved(module: str, moves: Mapping[str, str]):
         target = moves.get(name)
         if target is None:
             raise AttributeError(f"module {module!r} has no attribute {name!r}")
-        warnings.warn(f"{module}.{name} has moved to {target}.{name}; import it from there "
-                      f"(the old name will be removed)", DeprecationWarning, stacklevel=2)
-        return getattr(importlib.import_module(target), name)
+        where, new = (target, name) if isinstance(target, str) else target
+        warnings.warn(f"{module}.{name} is now {where}.{new}; use that name (the old one will be removed)",
+                      DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(where), new)
 
     return __getattr__

@@ -8,7 +8,7 @@ notebook cell that ends with the call shows it exactly once) whose labels are te
 
 The drawings use the conventions of the physics code, computed by the package itself: the bobs of
 :func:`double_pendulum` are :meth:`mechanics.DoublePendulum.positions`, the body axes of
-:func:`rigid_body_frames`, :func:`euler_angles` and :func:`heavy_top` are the rows of
+:func:`rigid_body_frames`, :func:`euler_angles_diagram` and :func:`heavy_top` are the rows of
 :func:`mechanics.rotations.euler_matrix`, the plate of :func:`feynman_plate` comes from
 :func:`mechanics.tops.free_top_initial_state`. A sign change in the physics therefore shows in
 the picture. Angles are in radians; pendulum angles are measured from the downward vertical,
@@ -32,13 +32,14 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 from matplotlib.path import Path
 
+from ._common import _moved
 from ._validation import finite, in_range, nonnegative, positive
 from .plotting import BOOK_COLORS, box_faces, orthographic_view
 
 __all__ = [
     "spring_mass", "simple_pendulum", "spherical_pendulum", "double_pendulum", "rigid_body_frames",
-    "euler_angles", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box", "cartesian_pendulum",
-    "bead_on_hoop", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
+    "euler_angles_diagram", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box",
+    "cartesian_pendulum_diagram", "bead_on_hoop_diagram", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
     "poinsot_construction", "chapter_map",
 ]
 
@@ -522,7 +523,7 @@ def double_pendulum(*, theta1=0.6, theta2=1.1, l1=1.0, l2=1.0, m1=1.0, m2=1.0):
     return s.finish()
 
 
-def cartesian_pendulum(*, theta=0.6, l=1.0):
+def cartesian_pendulum_diagram(*, theta=0.6, l=1.0):
     """The pendulum in Cartesian coordinates: bob at ``(x, y)`` on the constraint circle.
 
     The constraint ``x^2 + y^2 = l^2`` (dashed arc) is held by the rod tension ``T`` along the rod
@@ -618,7 +619,7 @@ def driven_damped_pendulum(*, phi=0.7, l=1.0):
     return s.finish()
 
 
-def bead_on_hoop(*, theta=0.8, R=1.0, omega=1.0):
+def bead_on_hoop_diagram(*, theta=0.8, R=1.0, omega=1.0):
     """A bead on a circular hoop of radius ``R`` spinning at ``omega`` about its vertical diameter.
 
     Parameters
@@ -775,7 +776,7 @@ def _box(s, faces, normals, R, fill=BODY_FILL, alpha=0.75):
             s.polygon3(face @ R, facecolor=rgb, edgecolor=INK, lw=0.8, alpha=alpha, zorder=1)
 
 
-def euler_angles(*, phi=0.75, theta=0.6, psi=0.55, camera=(np.radians(20.0), np.radians(35.0))):
+def euler_angles_diagram(*, phi=0.75, theta=0.6, psi=0.55, camera=(np.radians(20.0), np.radians(35.0))):
     """The ZXZ Euler angles: ``phi`` about ``z``, ``theta`` about the line of nodes, ``psi`` about ``e3``.
 
     The body frame is ``R = R3(psi) R1(theta) R3(phi)`` (:func:`mechanics.rotations.euler_matrix`,
@@ -1462,3 +1463,14 @@ def _tint(color, amount):
 
     rgb = np.array(to_rgb(color))
     return tuple(rgb + (1 - rgb) * amount)
+
+
+# ============================================================================ old names
+# The diagrams that share their names with physics functions of the package (the inverse Euler
+# angles of mechanics.rotations, the systems of mechanics.pendulums and mechanics.hoop) were
+# renamed after what they do: draw. The old names still work, with a DeprecationWarning.
+__getattr__ = _moved(__name__, {
+    "euler_angles": (__name__, "euler_angles_diagram"),
+    "cartesian_pendulum": (__name__, "cartesian_pendulum_diagram"),
+    "bead_on_hoop": (__name__, "bead_on_hoop_diagram"),
+})

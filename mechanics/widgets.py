@@ -414,14 +414,19 @@ class Explorer:
 
 
 def explore_free_rigid_body(I1: float = 1.0, I2: float = 2.0, I3: float = 3.0, omega1: float = 0.05,
-                            omega2: float = 2.0, omega3: float = 0.05, t_max: float = 30.0) -> Explorer:
+                            omega2: float = 2.0, omega3: float = 0.05, t_max: float | None = None) -> Explorer:
     """Explorer of the torque-free rigid body (Euler's equations, the tennis-racket flip).
 
     Sliders: the principal moments ``I1, I2, I3`` (kg m^2) and the initial body angular velocity
     ``omega1, omega2, omega3`` (rad/s). Left: ``omega_a(t)`` over ``[0, t_max]`` with the exact
     period (Landau & Lifshitz) in the title; right: the polhode on the energy ellipsoid.
     Moments violating the triangle inequality show a message instead of a figure.
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 30 s in a
+    desktop kernel, 15 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_free_rigid_body", "t_max", t_max)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -575,7 +580,7 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
 
 def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0, psi_dot0: float = 314.159,
                       I1: float = 2.33e-3, I3: float = 1.25e-4, M: float = 0.1, l: float = 0.15,
-                      t_max: float = 3.0) -> Explorer:
+                      t_max: float | None = None) -> Explorer:
     """Explorer of the heavy symmetric top (report section 3.3, listing A.3 defaults).
 
     Sliders: the initial nutation angle ``theta0`` (rad), precession and spin rates ``phi_dot0``,
@@ -583,7 +588,12 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
     ``I3`` (kg m^2), ``M`` (kg), ``l`` (m). Left: the locus of the figure axis on the unit sphere;
     middle: the cubic ``f(u)`` of eq. (3.33) with its roots; right: ``theta(t)`` with the turning
     points from the cubic. All numbers come from :class:`mechanics.tops.HeavySymmetricTop`.
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 3 s in a
+    desktop kernel, 1 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_heavy_top", "t_max", t_max)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -689,7 +699,7 @@ def _float_slider(value, lo, hi, step, desc, fmt=".2f"):
 
 def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot0: float = 0.0,
                                phi_dot0: float = 2.0, l: float = 1.0, g: float = 9.81, m: float = 1.0,
-                               t_max: float = 10.0) -> Explorer:
+                               t_max: float | None = None) -> Explorer:
     """Explorer of the spherical pendulum (:class:`mechanics.SphericalPendulum`).
 
     Sliders: the initial state ``(theta0, phi0, theta_dot0, phi_dot0)`` (rad, rad/s), the length
@@ -697,7 +707,12 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     the 3D path of the bob on its sphere in units of ``l`` (so the box stays fixed when ``l`` changes;
     the shape of the path depends on ``l`` only through ``g / l``), ``theta(t)`` and ``phi(t)``, and the
     relative drift of the energy and of ``L_z`` (the accuracy check). ``l = 0`` or ``m = 0`` shows a message instead of a figure.
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 10 s in a
+    desktop kernel, 5 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_spherical_pendulum", "t_max", t_max)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -774,7 +789,7 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
 def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1.5707963267948966,
                             omega1: float = 0.0, omega2: float = 0.0, m1: float = 1.0, m2: float = 1.0,
                             l1: float = 1.0, l2: float = 1.0, g: float = 9.81,
-                            t_max: float = 20.0) -> Explorer:
+                            t_max: float | None = None) -> Explorer:
     """Explorer of the double pendulum (:class:`mechanics.DoublePendulum`).
 
     Sliders: the initial angles and rates ``(theta1, theta2, omega1, omega2)`` (rad, rad/s), the
@@ -783,7 +798,12 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
     error ``|E - E0| / |E|max`` on a fixed logarithmic scale. A zero mass or length shows a message
     instead of a figure. The axes limits change only with the lengths, so a slider move redraws
     only the curves (``Explorer(blit=True)``).
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 20 s in a
+    desktop kernel, 6 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_double_pendulum", "t_max", t_max)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -855,14 +875,19 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
 
 
 def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 0.8, k: float = 1.0,
-                        t_max: float = 20.0) -> Explorer:
+                        t_max: float | None = None) -> Explorer:
     """One motion in two coordinate systems: ``V = -k/r`` integrated in polar and in Cartesian coordinates.
 
     Sliders: the initial polar state ``r0`` (m), ``r_dot0`` (m/s), ``phi_dot0`` (rad/s) (``phi0 = 0``),
     the strength ``k`` (J m, mass 1 kg) and the duration ``t_max`` (s). Panels: the two orbits
     overlaid (the polar solution converted to ``(x, y)``) and their distance against time.
     Computation: :func:`mechanics.simple_systems.central_force_in_two_coordinates`.
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 20 s in a
+    desktop kernel, 10 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_coordinates", "t_max", t_max)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -913,7 +938,7 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
 
 
 def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: float = 2.0, a: float = 0.0,
-                    omega: float = 3.0, t_max: float = 20.0) -> Explorer:
+                    omega: float = 3.0, t_max: float | None = None) -> Explorer:
     """Noether's theorem along the motion of a spherical pendulum whose length may be driven.
 
     ``l(t) = (1 m) (1 + a sin(omega t))`` (:func:`mechanics.simple_systems.driven_spherical_pendulum_lagrangian`,
@@ -922,7 +947,12 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
     relative change of ``p_phi`` and of the energy function ``h`` along the motion: with ``a = 0``
     both are conserved; with ``a != 0`` (``L`` depends on ``t``) ``h`` changes while ``p_phi`` (phi
     still cyclic) stays conserved.
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 20 s in a
+    desktop kernel, 10 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_noether", "t_max", t_max)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -1230,7 +1260,7 @@ __all__ += ["explore_double_pendulum_modes"]
 
 
 # -- Hamiltonian mechanics: the pendulum's phase portrait --------------------------------------------
-def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0, t_max: float = 12.0,
+def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0, t_max: float | None = None,
                            g: float = 9.81) -> Explorer:
     """A motion of the plane pendulum in its phase plane ``(theta, p_theta)``, with friction if wanted.
 
@@ -1243,7 +1273,12 @@ def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0,
     curve without friction and spirals in towards the bottom with it. The title gives the
     starting energy and the period of that orbit (:func:`mechanics.hamiltonian.pendulum_period`
     for a libration). Fixed axes limits, so a move redraws only the orbit (``Explorer(blit=True)``).
+
+    ``t_max=None`` (the default) is the platform's default of the simulated time span: 12 s in a
+    desktop kernel, 8 s in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    t_max = _platform_default("explore_phase_portrait", "t_max", t_max)
     import numpy as np
     import sympy as sp
     from matplotlib.figure import Figure
@@ -1314,7 +1349,7 @@ MAX_SWING = 0.1
 
 
 def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float = 200.0,
-                     n_swings: int = 12, amplitude: float = 1.0) -> Explorer:
+                     n_swings: int | None = None, amplitude: float = 1.0) -> Explorer:
     """The Foucault pendulum's track seen from above, on an Earth turning ``speedup`` times faster.
 
     Sliders: the latitude (degrees, -90 to 90, positive north), the length ``l`` (m) and the
@@ -1329,7 +1364,12 @@ def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float 
     release is not a small swing (``amplitude > 0.1 l``: the equations are those of small swings,
     :class:`mechanics.FoucaultPendulum`). Fixed axes limits, so a move redraws
     only the track (``Explorer(blit=True)``).
+
+    ``n_swings=None`` (the default) is the platform's default of the number of swings followed: 12 swings in a
+    desktop kernel, 8 swings in the reader's browser (the live book, ``mechanics.widgets.BROWSER_DEFAULTS``);
+    a value given is used as is.
     """
+    n_swings = _platform_default("explore_foucault", "n_swings", n_swings)
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -1383,10 +1423,24 @@ __all__ += ["explore_foucault"]
 
 
 # --------------------------------------------------------------------------- the live book
-#: Lighter defaults of the explorers when they run in the reader's browser (the live book:
-#: Pyodide, ``sys.platform == "emscripten"``, no numba, a few times slower than a desktop kernel):
-#: a shorter time span, so that a slider move stays interactive. Only defaults change; a value
-#: the caller passes is used as given.
+#: The defaults of the explorers' parameters whose value depends on the platform, in a desktop
+#: kernel (CPython, numba): the explorer's signature has ``None`` for them, which means "the
+#: platform's default".
+DESKTOP_DEFAULTS = {
+    "explore_double_pendulum": {"t_max": 20.0},
+    "explore_heavy_top": {"t_max": 3.0},
+    "explore_free_rigid_body": {"t_max": 30.0},
+    "explore_spherical_pendulum": {"t_max": 10.0},
+    "explore_coordinates": {"t_max": 20.0},
+    "explore_noether": {"t_max": 20.0},
+    "explore_phase_portrait": {"t_max": 12.0},
+    "explore_foucault": {"n_swings": 12},
+}
+
+#: Lighter defaults of the same parameters when the explorers run in the reader's browser (the live
+#: book: Pyodide, ``sys.platform == "emscripten"``, no numba, a few times slower than a desktop
+#: kernel): a shorter time span, so that a slider move stays interactive. Only defaults change; a
+#: value the caller passes is used as given.
 BROWSER_DEFAULTS = {
     "explore_double_pendulum": {"t_max": 6.0},
     "explore_heavy_top": {"t_max": 1.0},
@@ -1398,24 +1452,16 @@ BROWSER_DEFAULTS = {
     "explore_foucault": {"n_swings": 8},
 }
 
-
-def _use_defaults(namespace: dict, table: Mapping[str, Mapping[str, object]]) -> None:
-    """Replace the default arguments named in ``table`` of the functions in ``namespace``."""
-    import inspect
-
-    for name, values in table.items():
-        func = namespace.get(name)
-        if func is None:
-            continue
-        params = inspect.signature(func).parameters.values()
-        unknown = set(values) - {p.name for p in params}
-        if unknown:
-            raise ValueError(f"BROWSER_DEFAULTS[{name!r}] names no parameter of {name}: {sorted(unknown)}")
-        positional = [p for p in params if p.kind is p.POSITIONAL_OR_KEYWORD and p.default is not p.empty]
-        func.__defaults__ = tuple(values.get(p.name, p.default) for p in positional) or None
-        if func.__kwdefaults__:
-            func.__kwdefaults__ = {k: values.get(k, v) for k, v in func.__kwdefaults__.items()}
+#: True in the reader's browser (Pyodide); decides which table :func:`_platform_default` reads.
+_IN_BROWSER = __import__("sys").platform == "emscripten"
 
 
-if __import__("sys").platform == "emscripten":
-    _use_defaults(globals(), BROWSER_DEFAULTS)
+def _platform_default(explorer: str, name: str, value):
+    """``value``, or when it is ``None`` the platform's default of parameter ``name`` of ``explorer``.
+
+    The default comes from :data:`BROWSER_DEFAULTS` in the browser (``_IN_BROWSER``) and from
+    :data:`DESKTOP_DEFAULTS` elsewhere; both tables name the same parameters.
+    """
+    if value is not None:
+        return value
+    return (BROWSER_DEFAULTS if _IN_BROWSER else DESKTOP_DEFAULTS)[explorer][name]

@@ -1,12 +1,14 @@
-"""Constrained systems: the Cartesian pendulum's rod tension from its multiplier, the bead on a
-spinning hoop on both sides of its bifurcation."""
+"""Constrained systems: the Cartesian pendulum's rod tension from its multiplier
+(mechanics.pendulums), the bead on a spinning hoop on both sides of its bifurcation (mechanics.hoop).
+The old module mechanics.constrained is a shim (tests/test_layout.py)."""
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from mechanics.constrained import (bead_on_hoop, cartesian_pendulum, hoop_effective_potential, hoop_equilibria,
-                                   oscillation_frequency, pendulum_tension)
+from mechanics.hoop import bead_on_hoop, hoop_effective_potential, hoop_equilibria
+from mechanics.measure import oscillation_frequency
+from mechanics.pendulums import cartesian_pendulum, pendulum_tension
 
 
 def test_cartesian_pendulum_tension_from_the_multiplier():
@@ -82,7 +84,10 @@ def test_hoop_rejects_bad_parameters():
         hoop_effective_potential(0.1, np.nan)
 
 
-def test_oscillation_frequency_is_the_one_of_mechanics_oscillations():
-    """Re-exported for the constraints chapter; its own tests are in test_oscillations.py."""
-    from mechanics import oscillations
-    assert oscillation_frequency is oscillations.oscillation_frequency
+def test_the_old_module_gives_the_same_objects_with_a_warning():
+    """Re-exported for old code; oscillation_frequency's own tests are in test_oscillations.py."""
+    import mechanics.constrained as old
+    for name, new in [("oscillation_frequency", oscillation_frequency), ("bead_on_hoop", bead_on_hoop),
+                      ("pendulum_tension", pendulum_tension), ("cartesian_pendulum", cartesian_pendulum)]:
+        with pytest.warns(DeprecationWarning, match=name):
+            assert getattr(old, name) is new

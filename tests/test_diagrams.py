@@ -39,14 +39,14 @@ EXPECTED = {
     "simple_pendulum": {r"$\theta$", "$l$", "$m$", r"$m\mathbf{g}$", "$T$"},
     "inverted_pendulum": {r"$\theta$", "$l$", "$m$", r"$m\mathbf{g}$"},
     "double_pendulum": {r"$\theta_1$", r"$\theta_2$", "$l_1$", "$l_2$", "$m_1$", "$m_2$"},
-    "cartesian_pendulum": {"$x$", "$y$", r"$\mathbf{T}$", r"$m\mathbf{g}$", "$x^2 + y^2 = l^2$", "$m$"},
+    "cartesian_pendulum_diagram": {"$x$", "$y$", r"$\mathbf{T}$", r"$m\mathbf{g}$", "$x^2 + y^2 = l^2$", "$m$"},
     "driven_damped_pendulum": {r"$\varphi$", "$l$", "$m$", r"$m\mathbf{g}$", r"drive $\gamma\,mgl\cos\omega t$",
                                r"damping $-2\beta\,ml^2\dot\varphi$"},
-    "bead_on_hoop": {"$R$", r"$\theta$", r"$\omega$", "$m$", r"$\mathbf{g}$"},
+    "bead_on_hoop_diagram": {"$R$", r"$\theta$", r"$\omega$", "$m$", r"$\mathbf{g}$"},
     "spherical_pendulum": {"$x$", "$y$", "$z$", r"$\theta$", r"$\varphi$", "$l$", "$m$"},
     "rigid_body_frames": {"$x$", "$y$", "$z$", r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$", "$O$"},
-    "euler_angles": {"$x$", "$y$", "$z$", r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$", "$N$", r"$\phi$",
-                     r"$\theta$", r"$\psi$"},
+    "euler_angles_diagram": {"$x$", "$y$", "$z$", r"$\mathbf{e}_1$", r"$\mathbf{e}_2$", r"$\mathbf{e}_3$", "$N$",
+                             r"$\phi$", r"$\theta$", r"$\psi$"},
     "heavy_top": {"$x$", "$z$", r"$\mathbf{e}_3$", r"$\theta$", r"$\phi$", r"$\psi$", "$l$", r"$M\mathbf{g}$", "$O$",
                   "$N$", r"$\dot\phi$", r"$\dot\psi$"},
     "feynman_plate": {r"$\mathbf{L}$", r"$\mathbf{e}_3$", r"$\boldsymbol{\omega}$", r"$\theta$", r"wobble $\dot\phi$",
@@ -98,12 +98,12 @@ def test_pendulum_angles_from_the_downward_vertical():
     assert np.allclose(centre(fig, "bob"), (np.sin(0.5), -np.cos(0.5)))
     fig = diagrams.inverted_pendulum(theta=0.0)
     assert np.allclose(centre(fig, "bob"), (0.0, 1.0))                   # above the pivot
-    fig = diagrams.cartesian_pendulum(theta=0.6, l=2.0)
+    fig = diagrams.cartesian_pendulum_diagram(theta=0.6, l=2.0)
     bob = centre(fig, "bob")
     assert np.allclose(bob, 2.0 * np.array([np.sin(0.6), -np.cos(0.6)]))
     tension = arrow_end(fig, "tension") - bob
     assert np.isclose(tension[0] * bob[1] - tension[1] * bob[0], 0.0) and tension @ bob < 0  # along the rod, towards the pivot
-    fig = diagrams.bead_on_hoop(theta=0.0)
+    fig = diagrams.bead_on_hoop_diagram(theta=0.0)
     assert np.allclose(centre(fig, "bead"), (0.0, -1.0))                 # theta from the bottom
     fig = diagrams.driven_damped_pendulum(phi=0.7)
     assert np.allclose(centre(fig, "bob"), (np.sin(0.7), -np.cos(0.7)))
@@ -138,7 +138,7 @@ def test_heavy_top_axis_makes_theta_with_the_upward_vertical():
 
 def test_euler_angle_diagram_follows_the_package_convention():
     phi, theta, psi = 0.75, 0.6, 0.55
-    fig = diagrams.euler_angles(phi=phi, theta=theta, psi=psi)
+    fig = diagrams.euler_angles_diagram(phi=phi, theta=theta, psi=psi)
     view, screen = fig.camera
     R = euler_matrix(phi, theta, psi)
     for k in range(3):
@@ -232,14 +232,14 @@ def test_chapter_map_layers_and_reduction():
     (lambda: diagrams.spherical_pendulum(theta=4.0), "theta"),
     (lambda: diagrams.heavy_top(l=-1.0), "l"),
     (lambda: diagrams.inverted_pendulum(l=-2.0), "l"),
-    (lambda: diagrams.bead_on_hoop(R=-1.0), "R"),
-    (lambda: diagrams.bead_on_hoop(omega=-1.0), "omega"),
+    (lambda: diagrams.bead_on_hoop_diagram(R=-1.0), "R"),
+    (lambda: diagrams.bead_on_hoop_diagram(omega=-1.0), "omega"),
     (lambda: diagrams.hula_hoop(x0=1.0, r=1.5), "r"),
     (lambda: diagrams.inertia_box(a=-1.0), "a"),
     (lambda: diagrams.spring_mass(x=0.9), "x"),
-    (lambda: diagrams.cartesian_pendulum(theta=2.0), "theta"),
+    (lambda: diagrams.cartesian_pendulum_diagram(theta=2.0), "theta"),
     (lambda: diagrams.driven_damped_pendulum(l=0.0), "l"),
-    (lambda: diagrams.euler_angles(theta=0.0), "theta"),
+    (lambda: diagrams.euler_angles_diagram(theta=0.0), "theta"),
     (lambda: diagrams.poinsot_construction(omega0=(0, 0, 0)), "omega0"),
     (lambda: diagrams.poinsot_construction(I=(1, -2, 3)), "I2"),
     (lambda: diagrams.simple_pendulum(theta=float("nan")), "theta"),
@@ -247,3 +247,21 @@ def test_chapter_map_layers_and_reduction():
 def test_bad_input_is_a_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+@pytest.mark.parametrize("old, new", [("euler_angles", "euler_angles_diagram"),
+                                      ("cartesian_pendulum", "cartesian_pendulum_diagram"),
+                                      ("bead_on_hoop", "bead_on_hoop_diagram")])
+def test_diagrams_are_named_apart_from_the_physics_and_old_names_warn(old, new):
+    """A diagram's name says that it draws: no name of diagrams is a public physics name."""
+    import mechanics
+    from mechanics import hoop, pendulums, rotations
+
+    physics = set(mechanics.__all__) | set(pendulums.__all__) | set(hoop.__all__) | set(rotations.__all__)
+    assert not physics & set(diagrams.__all__)
+    assert old not in diagrams.__all__ and old not in vars(diagrams)
+    with pytest.warns(DeprecationWarning, match=f"mechanics.diagrams.{old} is now mechanics.diagrams.{new}"):
+        alias = getattr(diagrams, old)
+    assert alias is getattr(diagrams, new)
+    with pytest.raises(AttributeError, match="no_such_diagram"):
+        diagrams.no_such_diagram

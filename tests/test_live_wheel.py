@@ -70,9 +70,10 @@ from mechanics import _compiled, widgets
 from mechanics import DoublePendulum
 assert not _compiled.NUMBA_AVAILABLE and not _compiled.numba_enabled()
 assert _compiled.PLAIN_PYTHON_RHS
-widgets._use_defaults(vars(widgets), widgets.BROWSER_DEFAULTS)   # what Pyodide does at import
-t_max = inspect.signature(widgets.explore_double_pendulum).parameters["t_max"].default
+widgets._IN_BROWSER = True        # what sys.platform == "emscripten" sets at import in Pyodide
+signature_default = inspect.signature(widgets.explore_double_pendulum).parameters["t_max"].default
 explorer = widgets.explore_double_pendulum()
+t_max = float(explorer.figure.axes[1].lines[0].get_xdata()[-1])   # the span the explorer simulated
 first = explorer.image.value
 explorer.controls["theta1"].value = 1.0                           # the slider callback
 rhs = DoublePendulum().rhs
@@ -82,7 +83,7 @@ top = widgets.explore_heavy_top()
 top.controls["theta0"].value = 0.9
 body = widgets.explore_free_rigid_body()
 body.controls["omega2"].value = 1.5
-print(json.dumps({"file": mechanics.__file__, "t_max": t_max, "n_updates": explorer.n_updates,
+print(json.dumps({"file": mechanics.__file__, "t_max": t_max, "signature_default": signature_default, "n_updates": explorer.n_updates,
                   "message": explorer.message.value, "changed": explorer.image.value != first,
                   "png": explorer.image.value[:8].hex(), "rhs_diff": float(np.max(np.abs(plain - reference))),
                   "top": [top.n_updates, top.message.value], "body": [body.n_updates, body.message.value],
@@ -116,7 +117,8 @@ def test_wheel_runs_without_numba_threads_or_subprocesses(installed):
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     assert pathlib.Path(result["file"]).is_relative_to(installed / "site"), result["file"]  # the wheel, not the repo
     assert not result["numba_loaded"]
-    assert result["t_max"] == 6.0                      # the lighter browser default
+    assert result["t_max"] == 6.0                      # the lighter browser default, used by the explorer
+    assert result["signature_default"] is None         # the signature says "the platform's default"
     assert result["n_updates"] == 2 and result["message"] == "" and result["changed"]
     assert result["png"] == "89504e470d0a1a0a"         # a PNG
     assert result["rhs_diff"] < 1e-12, result["rhs_diff"]

@@ -1,4 +1,5 @@
-"""Helpers of the chapter on small oscillations: measured frequencies, bob energies of the double
+"""Helpers of the chapter on small oscillations (mechanics.measure, mechanics.pendulums, mechanics.tops;
+the old module mechanics.oscillations is a shim): measured frequencies, bob energies of the double
 pendulum, and the heavy top's nutation about steady precession (linear theory against the exact
 elliptic period and a simulation)."""
 
@@ -7,8 +8,9 @@ import pytest
 import sympy as sp
 
 from mechanics import DoublePendulum, HeavySymmetricTop
-from mechanics.oscillations import (bob_energies, nutation_frequency, oscillation_frequency,
-                                    reduced_top_lagrangian, steady_precession_rates)
+from mechanics.measure import oscillation_frequency
+from mechanics.pendulums import bob_energies
+from mechanics.tops import nutation_frequency, reduced_top_lagrangian, steady_precession_rates
 
 TOP = HeavySymmetricTop(I1=2.33e-3, I3=1.25e-4, M=0.1, l=0.15)
 

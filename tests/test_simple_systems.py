@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from mechanics.noether import energy_function, generalised_momentum
 from mechanics.simple_systems import (central_force_in_two_coordinates, central_force_lagrangian,
-                                      driven_spherical_pendulum_lagrangian, energy_function,
-                                      generalised_momentum, polar_to_cartesian)
+                                      driven_spherical_pendulum_lagrangian, polar_to_cartesian)
 
 
 def test_polar_to_cartesian():

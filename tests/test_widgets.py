@@ -247,3 +247,43 @@ def test_foucault_explorer_refuses_a_release_that_is_not_a_small_swing():
     ex.controls["l"].value = 10.0                       # 5.7 degrees: drawn
     assert ex.message.value == "" and ex.n_updates == n + 1
 
+
+
+# -- platform defaults (desktop kernel / the reader's browser) -----------------------------------
+def test_platform_dependent_defaults_are_none_in_the_signature_and_documented():
+    """The signature a reader sees is the one that runs: no default is rewritten at import."""
+    import inspect
+
+    assert set(widgets.BROWSER_DEFAULTS) == set(widgets.DESKTOP_DEFAULTS)
+    for name, browser in widgets.BROWSER_DEFAULTS.items():
+        func = getattr(widgets, name)
+        desktop = widgets.DESKTOP_DEFAULTS[name]
+        assert set(browser) == set(desktop), name
+        params = inspect.signature(func).parameters
+        for par in browser:
+            assert params[par].default is None, (name, par)
+            assert browser[par] < desktop[par], (name, par)            # lighter in the browser
+            doc = " ".join(func.__doc__.split())
+            assert f"``{par}=None``" in doc and f"{desktop[par]:g} " in doc and f"{browser[par]:g} " in doc, name
+        # every other default is an ordinary value, not None
+        assert all(p.default is not None for p in params.values() if p.name not in browser
+                   and p.default is not p.empty and name != "explore_action"), name
+
+
+def test_platform_default_resolves_none_by_platform(monkeypatch):
+    monkeypatch.setattr(widgets, "_IN_BROWSER", False)
+    assert widgets._platform_default("explore_double_pendulum", "t_max", None) == 20.0
+    assert widgets._platform_default("explore_foucault", "n_swings", None) == 12
+    assert widgets._platform_default("explore_double_pendulum", "t_max", 3.5) == 3.5   # a given value wins
+    monkeypatch.setattr(widgets, "_IN_BROWSER", True)
+    assert widgets._platform_default("explore_double_pendulum", "t_max", None) == 6.0
+    assert widgets._platform_default("explore_foucault", "n_swings", None) == 8
+    assert widgets._platform_default("explore_double_pendulum", "t_max", 3.5) == 3.5
+
+
+@pytest.mark.parametrize("browser, span", [(False, 20.0), (True, 6.0)])
+def test_explorer_simulates_the_platform_span(monkeypatch, browser, span):
+    monkeypatch.setattr(widgets, "_IN_BROWSER", browser)
+    explorer = widgets.explore_double_pendulum()
+    t = explorer.figure.axes[1].lines[0].get_xdata()
+    assert t[0] == 0.0 and t[-1] == span
