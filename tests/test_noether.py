@@ -70,3 +70,31 @@ def test_relative_drift():
     for bad in ([], [0.0, 0.0], [1.0, np.nan]):
         with pytest.raises(ValueError, match="values"):
             relative_drift(bad)
+
+
+def test_numeric_energy_function_and_momentum_of_the_central_force():
+    """h = m (r'^2 + r^2 phi'^2)/2 - k/r and p_phi = m r^2 phi' (by hand), conserved along an orbit."""
+    import mechanics
+    from mechanics.noether import energy_function, generalised_momentum
+
+    assert mechanics.energy_function is energy_function and mechanics.generalised_momentum is generalised_momentum
+    polar = central_force_lagrangian("polar")
+    r, phi = polar.coordinates
+    values = {"m": 2.0, "k": 3.0}
+    y = np.array([[1.5, 0.7], [0.3, -1.0], [0.2, -0.4], [0.4, 1.1]])   # two states, as columns
+    h, p = energy_function(polar, values), generalised_momentum(polar, phi, values)
+    rr, _, rd, phid = y
+    np.testing.assert_allclose(h(0.0, y), 2.0 * (rd**2 + rr**2 * phid**2) / 2 - 3.0 / rr, rtol=1e-14)
+    np.testing.assert_allclose(p(0.0, y), 2.0 * rr**2 * phid, rtol=1e-14)
+    traj = polar.to_numeric(values).simulate([1.0, 0.0, 0.1, 1.2], (0.0, 10.0), t_eval=np.linspace(0.0, 10.0, 201))
+    assert relative_drift(h(traj.t, traj.y)).max() < 1e-7
+    assert relative_drift(p(traj.t, traj.y)).max() < 1e-7
+
+
+def test_numeric_helpers_refuse_what_is_not_a_system():
+    from mechanics.noether import energy_function, generalised_momentum
+
+    with pytest.raises(ValueError, match="system must be a LagrangianSystem"):
+        energy_function("L = T - V")
+    with pytest.raises(ValueError, match="system must be a LagrangianSystem"):
+        generalised_momentum(None, x)
