@@ -22,7 +22,8 @@ import weakref
 import numpy as np
 import sympy as sp
 
-from .integrate import Trajectory, _check_span
+from ._validation import time_span as _check_span
+from .integrate import Trajectory
 
 #: Depth (relative to ``1 + |q|``) by which the free motion must enter the forbidden region of
 #: a released constraint before the contact counts; the contact time is then refined to

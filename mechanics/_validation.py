@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-__all__ = ["finite", "positive", "nonnegative", "finite_array", "in_range"]
+__all__ = ["finite", "positive", "nonnegative", "finite_array", "in_range", "time_span"]
 
 
 def finite(name: str, value) -> float:
@@ -67,3 +67,30 @@ def finite_array(name: str, value, *, shape: tuple | None = None, ndim: int | No
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must contain only finite numbers (no NaN or inf)")
     return arr
+
+
+def time_span(t_span, t_eval=None):
+    """``((t0, t1), t_eval)`` checked: a pair of finite, different times, and samples inside it in order."""
+    try:
+        n_span = len(t_span)
+    except TypeError:
+        raise ValueError(f"t_span must be a pair (t0, t1), got {t_span!r}") from None
+    if n_span != 2:
+        raise ValueError(f"t_span must be a pair (t0, t1), got {t_span!r}")
+    t0 = finite("t_span[0]", t_span[0])
+    t1 = finite("t_span[1]", t_span[1])
+    if t1 == t0:
+        raise ValueError("t_span must have t1 != t0")
+    if t_eval is not None:
+        t_eval = finite_array("t_eval", t_eval, ndim=1)
+        lo, hi = min(t0, t1), max(t0, t1)
+        span = hi - lo
+        if t_eval.size == 0:
+            raise ValueError("t_eval must not be empty")
+        if t_eval.min() < lo - 1e-12 * span or t_eval.max() > hi + 1e-12 * span:
+            raise ValueError(f"t_eval must lie within t_span = ({t0:g}, {t1:g})")
+        d = np.diff(t_eval) * np.sign(t1 - t0)
+        if np.any(d <= 0):
+            raise ValueError("t_eval must be strictly monotonic in the direction of t_span")
+        t_eval = np.clip(t_eval, lo, hi)
+    return (t0, t1), t_eval

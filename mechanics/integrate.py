@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 from ._compiled import dop853 as _dop853, gauss_legendre as _gauss_legendre, map_states as _map_states
 from ._compiled import numba_enabled as _numba_enabled, python_rhs as _python_rhs
 from ._compiled import gauss_legendre_tableau
-from ._validation import finite, finite_array, positive
+from ._validation import finite, finite_array, positive, time_span as _check_span
 
 _EPS = np.finfo(float).eps
 _GAUSS_LEGENDRE_NAMES = ("gauss-legendre", "gauss-legendre-6", "gl6")
@@ -77,30 +77,6 @@ class Trajectory:
                 f"t=[{self.t[0]:.6g}, {self.t[-1]:.6g}], method={self.method!r})")
 
 
-def _check_span(t_span, t_eval):
-    try:
-        n_span = len(t_span)
-    except TypeError:
-        raise ValueError(f"t_span must be a pair (t0, t1), got {t_span!r}") from None
-    if n_span != 2:
-        raise ValueError(f"t_span must be a pair (t0, t1), got {t_span!r}")
-    t0 = finite("t_span[0]", t_span[0])
-    t1 = finite("t_span[1]", t_span[1])
-    if t1 == t0:
-        raise ValueError("t_span must have t1 != t0")
-    if t_eval is not None:
-        t_eval = finite_array("t_eval", t_eval, ndim=1)
-        lo, hi = min(t0, t1), max(t0, t1)
-        span = hi - lo
-        if t_eval.size == 0:
-            raise ValueError("t_eval must not be empty")
-        if t_eval.min() < lo - 1e-12 * span or t_eval.max() > hi + 1e-12 * span:
-            raise ValueError(f"t_eval must lie within t_span = ({t0:g}, {t1:g})")
-        d = np.diff(t_eval) * np.sign(t1 - t0)
-        if np.any(d <= 0):
-            raise ValueError("t_eval must be strictly monotonic in the direction of t_span")
-        t_eval = np.clip(t_eval, lo, hi)
-    return (t0, t1), t_eval
 
 
 def simulate(

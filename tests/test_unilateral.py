@@ -14,7 +14,7 @@ import sympy as sp
 from scipy.optimize import brentq
 
 from mechanics import LagrangianSystem
-from mechanics.constrained import cartesian_pendulum
+from mechanics.pendulums import cartesian_pendulum
 
 G = 9.81
 t = sp.Symbol("t")
