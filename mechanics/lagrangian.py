@@ -133,6 +133,39 @@ def _sample_points(rng, n_points, n_q, n_params):
     return q, u, t, k
 
 
+def _tidy(expr, max_ops: int = 400):
+    """A bounded tidy-up of a derived expression (no ``simplify``): ``cancel``, ``expand``, each
+    term factored; ``expr`` unchanged if it has more than ``max_ops`` operations."""
+    if sp.count_ops(expr) > max_ops:
+        return expr
+    out = sp.expand(sp.cancel(expr))
+    if out.is_Add:
+        out = sp.Add(*[sp.factor(term) for term in out.args])
+    return out
+
+
+def _scaled_rank(M, rtol: float = 1e-10) -> int:
+    """Numerical rank of a square matrix, independent of its scale and of the units of the coordinates.
+
+    The matrix is first equilibrated by a symmetric diagonal scaling ``D M D`` (Ruiz's
+    iteration, ``D_ii = 1/sqrt(max_j |M_ij|)``, so that every row has largest entry about 1: a
+    change of the units of ``q_i`` multiplies row and column ``i`` by a constant, which the
+    scaling undoes), and its rank then counted with singular values above ``rtol`` times the
+    largest one. A zero row gives rank deficiency whatever the scale.
+    """
+    A = np.array(M, dtype=complex)
+    for _ in range(8):
+        r = np.abs(A).max(axis=1)
+        if np.any(r == 0):
+            break
+        d = 1.0 / np.sqrt(r)
+        A = d[:, None] * A * d[None, :]
+    s = np.linalg.svd(A, compute_uv=False)
+    if s.size == 0 or s[0] == 0:
+        return 0
+    return int(np.sum(s > rtol * s[0]))
+
+
 class LagrangianSystem:
     """Equations of motion, symmetries and numeric code of a Lagrangian.
 
@@ -377,7 +410,12 @@ class LagrangianSystem:
         return A, b
 
     def _check_regular(self):
-        """Raise ValueError if the mass matrix is singular at generic points."""
+        """Raise ValueError if the mass matrix is singular at generic points.
+
+        The rank is scale-free (:func:`_scaled_rank`): multiplying ``L`` by any constant, or
+        measuring a coordinate in other units, changes no answer; an all-zero mass matrix is
+        singular whatever the scale.
+        """
         M = self._mass_sym
         free = sorted(M.free_symbols, key=str)
         rng = np.random.default_rng(20240607)
@@ -390,7 +428,7 @@ class LagrangianSystem:
                 Mn = np.asarray(f(*vals) if f else M, dtype=complex)
             if not np.all(np.isfinite(Mn)):
                 continue
-            ranks.append(np.linalg.matrix_rank(Mn, tol=1e-10 * max(1.0, np.abs(Mn).max())))
+            ranks.append(_scaled_rank(Mn))
         if ranks and max(ranks) < n:
             raise ValueError(
                 "singular Lagrangian: the mass matrix d^2L/dq'_i dq'_j has rank "
@@ -454,17 +492,25 @@ class LagrangianSystem:
         n, sol = len(self.coordinates), self._solution_sym
         return {lam: self._from_symbols(sol[n + k]) for k, lam in enumerate(self.multipliers)}
 
+    def _identically_zero(self, expr) -> bool:
+        """``expr`` (in the plain symbols) vanishes identically (:func:`mechanics._scales.vanishes_identically`)."""
+        from ._scales import vanishes_identically
+        return vanishes_identically(expr, signed=(*self._q, *self._u, self.t))
+
     @cached_property
     def cyclic_coordinates(self) -> list:
-        """Coordinates that do not appear in ``L`` (``dL/dq == 0``).
+        """Coordinates on which ``L`` does not depend (``dL/dq`` identically 0).
 
-        Constraints, dissipation and forces are not looked at: a coordinate cyclic in ``L``
-        has a conserved momentum only if they do not involve it either.
+        Decided on ``dL/dq`` itself: 0 as it stands or once expanded, or, when sympy leaves a
+        form such as ``sin(q)^2 + cos(q)^2`` in ``L``, zero up to round-off at random points
+        (a scale-free test, see :mod:`mechanics._scales`). Constraints, dissipation and forces
+        are not looked at: a coordinate cyclic in ``L`` has a conserved momentum only if they do
+        not involve it either.
         """
         out = []
         for q, qs in zip(self.coordinates, self._q):
             d = sp.diff(self._L_sym, qs)
-            if d == 0 or sp.expand(d) == 0:
+            if d == 0 or sp.expand(d) == 0 or self._identically_zero(d):
                 out.append(q)
         return out
 
@@ -483,16 +529,82 @@ class LagrangianSystem:
         """``h = sum q' dL/dq' - L`` whether or not it is conserved (``dh/dt = -dL/dt`` partial)."""
         return sum(v * sp.diff(self.L, v) for v in self.velocities) - self.L
 
-    @property
+    @cached_property
+    def explicit_time_dependence(self) -> bool:
+        """True if ``L`` depends explicitly on ``t``: ``dL/dt`` at fixed ``q, q'`` is not identically 0.
+
+        Decided after simplification, not on the form of ``L``: a bead on a uniformly rotating
+        rod written in Cartesian form, ``x = r cos(w t)``, ``y = r sin(w t)``, has ``t`` in its
+        Lagrangian but ``dL/dt = 0`` (``L = m (r'^2 + w^2 r^2)/2``). The test is that of
+        :attr:`cyclic_coordinates` (exact zero, ``expand``, then the scale-free round-off test at
+        random points, bounded in time).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, w = sp.symbols("t m w", positive=True)
+        >>> r = sp.Function("r")(t)
+        >>> x, y = r * sp.cos(w * t), r * sp.sin(w * t)
+        >>> S = LagrangianSystem(m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2, [r], t)
+        >>> S.explicit_time_dependence
+        False
+        >>> S.energy
+        -m*w**2*r(t)**2/2 + m*Derivative(r(t), t)**2/2
+        """
+        if self.t not in self._L_sym.free_symbols:
+            return False
+        return not self._identically_zero(sp.diff(self._L_sym, self.t))
+
+    @cached_property
+    def _autonomous_L_sym(self):
+        """``L`` (plain symbols) without ``t`` when it does not depend on it explicitly.
+
+        Where ``t`` appears only in a form that cancels (:attr:`explicit_time_dependence` is
+        False), ``L(q, q', t) = L(q, q', t0)`` for every ``t0``: ``t`` is set to 0 (or to 1 if the
+        form is undefined at 0). ``None`` if ``L`` depends explicitly on ``t``.
+        """
+        L = self._L_sym
+        if self.t not in L.free_symbols:
+            return L
+        if self.explicit_time_dependence:
+            return None
+        for t0 in (0, 1):
+            Lt = L.xreplace({self.t: t0})
+            if not Lt.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+                return Lt
+        return L  # pragma: no cover - a form undefined at t = 0 and t = 1
+
+    @cached_property
     def energy(self):
         """Energy function ``h = sum q' dL/dq' - L``, or ``None`` if ``L`` depends explicitly on ``t``.
 
+        Whether it does is decided after simplification (:attr:`explicit_time_dependence`); if
+        ``t`` appears in ``L`` only in a form that cancels, ``h`` is given without ``t`` (with
+        ``t = 0`` in that form, which changes nothing), so that it can be evaluated on states.
         Dissipation, forces and constraints do not change it (they change its rate, see
         :attr:`energy_rate`).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, k = sp.symbols("t m k", positive=True)
+        >>> x = sp.Function("x")(t)
+        >>> LagrangianSystem(m * x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t).energy
+        k*x(t)**2/2 + m*Derivative(x(t), t)**2/2
+        >>> LagrangianSystem(m * x.diff(t) ** 2 / 2 + x * sp.cos(t), [x], t).energy is None
+        True
         """
-        if self.t in self._L_sym.free_symbols:
+        if self.t not in self._L_sym.free_symbols:
+            return self.energy_function
+        L = self._autonomous_L_sym
+        if L is None:
             return None
-        return self.energy_function
+        h = sum(u * sp.diff(L, u) for u in self._u) - L
+        if sp.count_ops(h) <= 200:
+            h = sp.expand(h)
+        return self._from_symbols(h)
 
     @cached_property
     def energy_rate(self):
@@ -501,10 +613,12 @@ class LagrangianSystem:
         ``sum_i q'_i (Q_i - dR/dq'_i) - dL/dt|_explicit - sum_k lambda_k dg_k/dt|_explicit``: the
         power of the given forces, minus the dissipated power (``2 R`` for ``R`` quadratic in the
         velocities), minus the explicit time dependence of ``L``, plus the power of moving
-        constraints. Zero for a closed conservative system.
+        constraints. Zero for a closed conservative system. The term ``dL/dt`` is left out when
+        it vanishes identically (:attr:`explicit_time_dependence` is False).
         """
         rate = sum(v * self._from_symbols(Qi) for v, Qi in zip(self.velocities, self._Q_sym))
-        rate -= self._from_symbols(sp.diff(self._L_sym, self.t))
+        if self.explicit_time_dependence:
+            rate -= self._from_symbols(sp.diff(self._L_sym, self.t))
         for lam, g in zip(self.multipliers, self._g_sym):
             rate -= lam * self._from_symbols(sp.diff(g, self.t))
         return rate
@@ -535,10 +649,160 @@ class LagrangianSystem:
     def normal_modes(self, equilibrium, parameter_values=None):
         """Normal modes of small oscillations about an equilibrium at rest.
 
-        See :func:`mechanics.small_oscillations.normal_modes`.
+        With numbers for the equilibrium and every parameter, a numeric
+        :class:`~mechanics.NormalModes`; with ``parameter_values=None`` (or symbols in the
+        equilibrium or the values), the closed form, a
+        :class:`~mechanics.small_oscillations.SymbolicNormalModes`. See
+        :func:`mechanics.small_oscillations.normal_modes`, which this calls.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, g, l = sp.symbols("t m g l", positive=True)
+        >>> th = sp.Function("theta")(t)
+        >>> S = LagrangianSystem(m * l**2 * th.diff(t)**2 / 2 + m * g * l * sp.cos(th), [th], t)
+        >>> S.normal_modes([0.0]).omega_squared
+        [g/l]
+        >>> S.normal_modes([0.0], {"m": 1.0, "g": 9.81, "l": 2.0}).frequencies.round(6)
+        array([2.214723])
         """
         from .small_oscillations import normal_modes
         return normal_modes(self, equilibrium, parameter_values)
+
+    def reduce(self, momenta) -> "LagrangianSystem":
+        """Routh's reduction: eliminate cyclic coordinates at fixed values of their momenta.
+
+        For cyclic coordinates ``q_c`` (:attr:`cyclic_coordinates`) the momenta
+        ``p_c = dL/dq_c'`` are conserved. Given their values, the equations ``p_c = dL/dq_c'``
+        are solved for the cyclic velocities ``q_c'`` (a linear solve: ``L`` is quadratic in the
+        velocities), and the Routhian ``R = sum_c p_c q_c' - L`` is written in the remaining
+        coordinates and velocities alone. Its negative ``-R`` is a Lagrangian for them: their
+        motions at these momenta are the motions of the full system (Routh, 1877). Its
+        velocity-free part is minus the effective potential (for a central force
+        ``-l^2/(2 m r^2) - U(r)``, the centrifugal term included), so its equilibria are the
+        steady motions of the full system (a circular orbit, a steady precession), and
+        :meth:`normal_modes` of the reduced system gives the small oscillations about them. The
+        cyclic velocities follow from ``q_c' = q_c'(q, q', p_c)``.
+
+        Parameters
+        ----------
+        momenta : mapping
+            ``{cyclic coordinate: value of its momentum}``, keyed by the coordinate or its name;
+            a value is a number or a sympy expression in parameters (symbols that are new
+            become parameters of the reduced system).
+
+        Returns
+        -------
+        LagrangianSystem
+            ``L = -R`` in the remaining coordinates (same time symbol, same other parameters),
+            with the constraints, dissipation and forces of the system, which must not involve
+            the eliminated coordinates. The constant terms of ``-R`` (``-p^2/(2 I)`` for a
+            cyclic coordinate that is coupled to none) are kept: the energy function of the
+            reduced system is the energy of the full one at these momenta.
+
+        Raises
+        ------
+        ValueError
+            If ``momenta`` is not a mapping, names a coordinate that is unknown or not cyclic, a
+            value that is not a real number or expression (or depends on the coordinates), asks
+            to eliminate every coordinate, if a constraint, the dissipation or a force involves
+            an eliminated coordinate (its momentum is then not conserved), or if ``dL/dq_c' = p_c``
+            cannot be solved uniquely for the cyclic velocities.
+
+        Notes
+        -----
+        When a cyclic velocity is coupled to the others in the kinetic energy (a mass matrix
+        entry ``M_cr != 0``), ``-R`` has terms linear in the remaining velocities,
+        ``p_c (M_cc^{-1} M_cr q_r')``. With one remaining coordinate they are a total time
+        derivative and do not matter; with several they can act as gyroscopic (Coriolis-like)
+        forces, and :meth:`normal_modes` then refuses the system with a clear message (the modes
+        of such systems solve a quadratic eigenproblem, a later feature).
+
+        Examples
+        --------
+        A particle in the attractive ``-k/r`` potential, at angular momentum ``ell``: the radial
+        motion has the effective potential ``ell^2/(2 m r^2) - k/r``, minimal on the circular
+        orbit ``r0 = ell^2/(m k)``, about which it oscillates at the orbital rate
+        (``omega_r^2 = k/(m r0^3)``, so the orbits close):
+
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, k, ell = sp.symbols("t m k ell", positive=True)
+        >>> r, phi = sp.Function("r")(t), sp.Function("phi")(t)
+        >>> kepler = LagrangianSystem(m * (r.diff(t)**2 + r**2 * phi.diff(t)**2) / 2 + k / r, [r, phi], t)
+        >>> radial = kepler.reduce({phi: ell})
+        >>> radial.coordinates
+        [r(t)]
+        >>> radial.L
+        k/r(t) + m*Derivative(r(t), t)**2/2 - ell**2/(2*m*r(t)**2)
+        >>> radial.normal_modes({r: ell**2 / (m * k)}).omega_squared
+        [k**4*m**2/ell**6]
+        """
+        if not isinstance(momenta, Mapping):
+            raise ValueError(f"momenta must be a mapping cyclic coordinate -> value of its momentum, got {momenta!r}")
+        by_name = {str(q.func): q for q in self.coordinates}
+        values = {}
+        for key, value in momenta.items():
+            q = key if key in self.coordinates else by_name.get(str(key))
+            if q is None:
+                raise ValueError(f"momenta: {key!r} is not one of the coordinates {[str(c) for c in self.coordinates]}")
+            if q in values:
+                raise ValueError(f"momenta: coordinate {q} is given twice")
+            if q not in self.cyclic_coordinates:
+                raise ValueError(
+                    f"momenta: {q} is not cyclic (L depends on it: dL/d{q.func} = "
+                    f"{self._from_symbols(sp.diff(self._L_sym, self._sym[q]))}), so its momentum is not "
+                    f"conserved and cannot be fixed; the cyclic coordinates are {[str(c) for c in self.cyclic_coordinates]}")
+            if isinstance(value, str) or not isinstance(value, (sp.Expr, int, float, np.integer, np.floating)):
+                raise ValueError(f"momenta: the value for {q} must be a real number or a sympy expression, got {value!r}")
+            v = sp.sympify(value)
+            if v.atoms(AppliedUndef) or v.atoms(sp.Derivative) or self.t in v.free_symbols:
+                raise ValueError(f"momenta: the value for {q} must be a constant (a number or parameters), got {v}")
+            if v.is_number and (not v.is_finite or v.is_real is False):
+                raise ValueError(f"momenta: the value for {q} must be a finite real number, got {v}")
+            values[q] = v
+        if not values:
+            raise ValueError("momenta must name at least one cyclic coordinate")
+        if len(values) == len(self.coordinates):
+            raise ValueError("momenta name every coordinate: at least one coordinate must remain")
+        cyc = [q for q in self.coordinates if q in values]
+        qc = [self._sym[q] for q in cyc]
+        uc = [self._sym[q.diff(self.t)] for q in cyc]
+        elim = set(qc) | set(uc)
+        for k, g in enumerate(self._g_sym):
+            if g.free_symbols & elim:
+                raise ValueError(f"constraint {k + 1}, {self.constraints[k]} = 0, involves an eliminated "
+                                 "coordinate: its momentum is not conserved")
+        if self._R_sym.free_symbols & elim:
+            raise ValueError(f"the dissipation function {self.dissipation} involves an eliminated coordinate "
+                             "or its velocity: its momentum is not conserved")
+        for q, Q in self.forces.items():
+            if q in values or self._to_symbols(Q).free_symbols & elim:
+                raise ValueError(f"the force on {q}, {Q}, involves an eliminated coordinate: its momentum "
+                                 "is not conserved")
+        L = self._L_sym
+        # L does not depend on q_c; if q_c still appears in a form that cancels, any value will do
+        if L.free_symbols & set(qc):
+            L = L.xreplace({s_: 0 for s_ in qc})
+        p_syms = [sp.Dummy(f"p_{q.func}") for q in cyc]
+        eqs = [sp.diff(L, u) - p for u, p in zip(uc, p_syms)]
+        if any(sp.diff(e, u2, 2) != 0 for e in eqs for u2 in uc):
+            raise ValueError("dL/dq_c' is not linear in the cyclic velocities (L is not quadratic in them): "
+                             "Routh's reduction needs a unique solution for them")
+        A, b = sp.linear_eq_to_matrix(eqs, uc)
+        if self._identically_zero(A.det()):
+            raise ValueError("the cyclic velocities are not determined by their momenta (the block of the "
+                             "mass matrix of the eliminated coordinates is singular)")
+        sol = A.LUsolve(b)
+        sub = dict(zip(uc, sol))
+        routhian = sum(p * u for p, u in zip(p_syms, uc)) - L
+        reduced = (-routhian).xreplace(sub)
+        reduced = sp.together(reduced).xreplace(dict(zip(p_syms, [values[q] for q in cyc])))
+        reduced = _tidy(reduced)
+        keep = [q for q in self.coordinates if q not in values]
+        return LagrangianSystem(self._from_symbols(reduced), keep, self.t, constraints=self.constraints,
+                                dissipation=self.dissipation, forces=self.forces or None)
 
     # -- numeric -----------------------------------------------------------------------------
     def to_numeric(self, parameter_values: Mapping | None = None, *,
