@@ -735,7 +735,7 @@ class LagrangianSystem:
         >>> radial.coordinates
         [r(t)]
         >>> radial.L
-        k/r(t) + m*Derivative(r(t), t)**2/2 - ell**2/(2*m*r(t)**2)
+        -ell**2/(2*m*r(t)**2) + k/r(t) + m*Derivative(r(t), t)**2/2
         >>> radial.normal_modes({r: ell**2 / (m * k)}).omega_squared
         [k**4*m**2/ell**6]
         """

@@ -7,9 +7,23 @@ the linearised equations of motion of ``x = q - q0`` are
 .. math:: M\\, \\ddot x + K x = 0, \\qquad M = \\partial^2 L/\\partial \\dot q^2 |_{q_0}, \\quad
           K = \\partial^2 U/\\partial q^2 |_{q_0},
 
-and the normal modes solve the generalised eigenproblem :math:`K s = \\omega^2 M s`. The
-equilibrium is stable when every :math:`\\omega^2 > 0`; a negative :math:`\\omega^2` is an
-exponentially growing mode (rate :math:`\\sqrt{-\\omega^2}`).
+and the normal modes solve the generalised eigenproblem :math:`K s = \\omega^2 M s`. A
+positive :math:`\\omega^2` is an oscillation, a negative one an exponentially growing mode
+(rate :math:`\\sqrt{-\\omega^2}`), and :math:`\\omega^2 = 0` (up to round-off) a zero mode: a
+neutral direction (a free translation or rotation, a point of bifurcation), along which the
+linearised motion drifts at constant velocity.
+
+Every test is relative to the system's own scales, never absolute: whether a point is an
+equilibrium (the generalised force compared with the terms it is made of), whether an
+``omega^2`` is zero (compared with the scale of ``M^{-1} K``), whether there are gyroscopic
+terms. Multiplying the Lagrangian by ``1e-12``, or writing it in electron units, changes no answer.
+
+:func:`normal_modes` with numbers returns a :class:`NormalModes`; with parameters left as
+symbols (``parameter_values=None``) or a symbolic equilibrium, the closed form, a
+:class:`SymbolicNormalModes`. To linearise about a steady motion (a circular orbit, a steady
+precession), first eliminate the cyclic coordinates with
+:meth:`~mechanics.LagrangianSystem.reduce` (Routh's reduction): the steady motion is then an
+equilibrium of the reduced system.
 """
 
 from __future__ import annotations
@@ -20,18 +34,31 @@ from typing import Mapping, Sequence
 import numpy as np
 import scipy.linalg
 import sympy as sp
+from sympy.core.function import AppliedUndef
 
-__all__ = ["NormalModes", "normal_modes"]
+from ._scales import ROUNDOFF, is_roundoff, sample_values, value_and_magnitude, vanishes_identically
+
+__all__ = ["NormalModes", "SymbolicNormalModes", "normal_modes"]
+
+#: A point is an equilibrium when ``|dU/dq_i|`` is at most this fraction of the size of its terms.
+EQUILIBRIUM_RTOL = 1e-9
+#: ``omega^2`` is a zero mode when ``|omega^2|`` is at most this fraction of the scale of ``M^{-1} K``.
+ZERO_MODE_RTOL = 1e-10
 
 
 @dataclass(frozen=True)
 class NormalModes:
     """Normal modes of a Lagrangian system about an equilibrium at rest.
 
+    The linearised equations are ``M x'' + K x = 0`` for ``x = q - q0``; the modes solve
+    ``K s = omega^2 M s``.
+
     Attributes
     ----------
     omega_squared : ndarray, shape (n,)
-        Eigenvalues ``omega^2`` of ``K s = omega^2 M s`` in ascending order, in (rad/s)^2.
+        Eigenvalues ``omega^2`` in ascending order, in (rad/s)^2 (for time in s). An ``omega^2``
+        within round-off of 0 (relative to the scale of ``M^{-1} K``) is a zero mode and is set
+        to exactly 0.
     shapes : ndarray, shape (n, n)
         Mode shapes as columns, in the order of ``omega_squared``, normalised so that
         ``S^T M S = 1`` (then ``S^T K S = diag(omega^2)``); the sign of each column is chosen
@@ -42,6 +69,33 @@ class NormalModes:
         The equilibrium ``q0`` in coordinate order.
     coordinates : list
         The coordinates ``q_i(t)``.
+    zero_modes : tuple of int
+        Indices (into ``omega_squared``) of the zero modes: ``omega^2 = 0``, frequency 0,
+        neutral (they do not make the equilibrium unstable in the linear sense).
+
+    Notes
+    -----
+    ``stable`` is linear stability. A zero mode decides nothing about the nonlinear motion
+    (higher-order terms of ``U`` do: at the bifurcation of a bead on a spinning hoop, where
+    ``omega^2 = g/R``, the bottom is stable through its quartic term). The criterion "stable
+    when ``U`` has a minimum" holds for Lagrangians without velocity-linear (gyroscopic or
+    magnetic) terms only, which :func:`normal_modes` refuses.
+
+    Examples
+    --------
+    Two equal pendulums (length 1 m) coupled by a spring: the in-phase mode at
+    ``omega^2 = g/l``, the antiphase one at ``g/l + 2 k/m``:
+
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem
+    >>> t = sp.Symbol("t")
+    >>> a, b = sp.Function("a")(t), sp.Function("b")(t)
+    >>> L = (a.diff(t)**2 + b.diff(t)**2) / 2 + 9.81 * (sp.cos(a) + sp.cos(b)) - 2.0 * (a - b)**2 / 2
+    >>> modes = LagrangianSystem(L, [a, b], t).normal_modes([0.0, 0.0], {})
+    >>> modes.omega_squared.round(6)
+    array([ 9.81, 13.81])
+    >>> modes.frequencies.round(4), modes.stable, modes.zero_modes
+    (array([3.1321, 3.7162]), True, ())
     """
 
     omega_squared: np.ndarray
@@ -50,33 +104,37 @@ class NormalModes:
     stiffness_matrix: np.ndarray
     equilibrium: np.ndarray
     coordinates: list = field(default_factory=list)
+    zero_modes: tuple = ()
 
     @property
     def stable(self) -> bool:
-        """True if every ``omega^2 >= 0`` (no exponentially growing mode)."""
+        """True if every ``omega^2 >= 0`` (no exponentially growing mode; zero modes are neutral)."""
         return bool(np.all(self.omega_squared >= 0))
 
     @property
     def frequencies(self) -> np.ndarray:
-        """Angular frequencies ``omega = sqrt(omega^2)`` in rad/s, ascending.
+        """Angular frequencies ``omega = sqrt(omega^2)`` in rad/s, ascending (exactly 0 for a zero mode).
 
         Raises
         ------
         ValueError
-            If some ``omega^2 < 0`` (an unstable equilibrium); the message names the mode.
+            If some ``omega^2 < 0`` (an unstable equilibrium); the message names the mode and its
+            growth rate ``sqrt(-omega^2)``.
         """
         bad = np.flatnonzero(self.omega_squared < 0)
         if bad.size:
             i = int(bad[0])
+            rate = np.sqrt(-self.omega_squared[i])
             raise ValueError(
                 f"mode {i + 1} has omega^2 = {self.omega_squared[i]:.6g} < 0 (shape "
                 f"{np.array2string(self.shapes[:, i], precision=4)}): the equilibrium is unstable along it, "
-                f"small displacements grow like exp({np.sqrt(-self.omega_squared[i]):.6g} t); it has no frequency")
+                f"small displacements grow like exp({rate:.6g} t) (growth rate {rate:.6g} 1/s); "
+                "it has no frequency")
         return np.sqrt(self.omega_squared)
 
     @property
     def periods(self) -> np.ndarray:
-        """Periods ``2 pi / omega`` in s (``inf`` for a zero frequency)."""
+        """Periods ``2 pi / omega`` in s (``inf`` for a zero mode)."""
         w = self.frequencies
         with np.errstate(divide="ignore"):
             return np.where(w > 0, 2 * np.pi / np.where(w > 0, w, 1.0), np.inf)
@@ -104,7 +162,7 @@ class NormalModes:
         a = np.empty((a0.size, t.size))
         v = np.empty_like(a)
         for k, w2 in enumerate(self.omega_squared):
-            if abs(w2) < 1e-14 * max(1.0, np.abs(self.omega_squared).max()):
+            if k in self.zero_modes or w2 == 0:
                 a[k], v[k] = a0[k] + v0[k] * t, v0[k] + 0 * t
             elif w2 > 0:
                 w = np.sqrt(w2)
@@ -121,7 +179,151 @@ class NormalModes:
                 f"equilibrium={np.array2string(self.equilibrium, precision=6)})")
 
 
-def _equilibrium_values(system, equilibrium) -> np.ndarray:
+class SymbolicNormalModes:
+    """Normal modes in closed form, with parameters (and possibly the equilibrium) as symbols.
+
+    Returned by :func:`normal_modes` when parameters are left without values. It has the
+    attribute names of :class:`NormalModes`; the numeric-only ones (``frequencies``,
+    ``periods``, ``shapes``, ``stable``, ``modal_coordinates``, ``linear_solution``) raise a
+    ``ValueError`` that points to :meth:`subs`, which gives the numeric :class:`NormalModes`
+    for values of the parameters.
+
+    Attributes
+    ----------
+    mass_matrix, stiffness_matrix : sympy.Matrix, shape (n, n)
+        ``M`` and ``K`` at the equilibrium.
+    omega_squared : list of sympy expressions
+        The roots of ``det(K - omega^2 M) = 0`` (eigenvalues of ``M^{-1} K``), with multiplicity,
+        in ascending order of their values at a sample point of the parameters (the order can
+        change with the parameters). Found by factoring the characteristic polynomial; roots of
+        factors of degree 1 and 2 are given in closed form. ``ValueError`` (saying why) for more
+        than 3 coordinates or an irreducible factor of degree 3 or more (no readable closed form):
+        use :meth:`subs`.
+    zero_modes : tuple of int
+        Indices of the roots that are identically 0 (neutral modes).
+    equilibrium : list of sympy expressions
+        The equilibrium ``q0`` in coordinate order.
+    coordinates : list
+        The coordinates ``q_i(t)``.
+    parameters : set of sympy.Symbol
+        The free symbols :meth:`subs` needs values for.
+    characteristic_polynomial : sympy expression
+        ``det(K - omega2 M)`` in the symbol :attr:`omega2` (named ``omega^2``).
+
+    Examples
+    --------
+    A cart of mass ``M`` on a line carrying a pendulum (mass ``m``, length ``l``): a zero mode
+    (the free translation) and ``omega^2 = g (M + m)/(M l)``:
+
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem
+    >>> t, M, m, l, g = sp.symbols("t M m l g", positive=True)
+    >>> x, th = sp.Function("x")(t), sp.Function("theta")(t)
+    >>> L = ((M + m) * x.diff(t)**2 / 2 + m * l * x.diff(t) * th.diff(t) * sp.cos(th)
+    ...      + m * l**2 * th.diff(t)**2 / 2 + m * g * l * sp.cos(th))
+    >>> modes = LagrangianSystem(L, [x, th], t).normal_modes([0, 0])
+    >>> modes.omega_squared, modes.zero_modes
+    ([0, g*(M + m)/(M*l)], (0,))
+    >>> modes.subs({"M": 2.0, "m": 1.0, "l": 0.5, "g": 9.81}).omega_squared.round(4)
+    array([ 0.  , 29.43])
+    """
+
+    def __init__(self, *, system, mass_matrix, stiffness_matrix, equilibrium, parameter_exprs, omega2,
+                 characteristic_polynomial, roots, reason):
+        self._system = system
+        self.mass_matrix = mass_matrix
+        self.stiffness_matrix = stiffness_matrix
+        self.equilibrium = list(equilibrium)
+        self.coordinates = list(system.coordinates)
+        self._parameter_exprs = dict(parameter_exprs)
+        self.omega2 = omega2
+        self.characteristic_polynomial = characteristic_polynomial
+        self._roots = roots
+        self._reason = reason
+        syms = set()
+        for e in self.equilibrium:
+            syms |= e.free_symbols
+        for p in system.parameters:
+            syms |= sp.sympify(self._parameter_exprs.get(p, p)).free_symbols
+        self.parameters = syms
+
+    @property
+    def omega_squared(self) -> list:
+        """The roots ``omega^2`` in closed form (see the class docstring); ``ValueError`` if none."""
+        if self._roots is None:
+            raise ValueError(f"no closed form for omega^2: {self._reason}; the mass and stiffness matrices "
+                             "are available, and .subs(values) gives the numeric modes")
+        return list(self._roots)
+
+    @property
+    def zero_modes(self) -> tuple:
+        """Indices of the roots ``omega^2`` that are identically 0."""
+        return tuple(i for i, r in enumerate(self.omega_squared) if r == 0)
+
+    def _numeric_only(self, name):
+        raise ValueError(f"{name} needs numbers: these normal modes are symbolic in "
+                         f"{sorted(map(str, self.parameters))}; call .subs(values) for the numeric NormalModes")
+
+    @property
+    def frequencies(self):
+        """Numeric only: raises ``ValueError`` (use :meth:`subs`)."""
+        self._numeric_only("frequencies")
+
+    @property
+    def periods(self):
+        """Numeric only: raises ``ValueError`` (use :meth:`subs`)."""
+        self._numeric_only("periods")
+
+    @property
+    def shapes(self):
+        """Numeric only: raises ``ValueError`` (use :meth:`subs`)."""
+        self._numeric_only("shapes")
+
+    @property
+    def stable(self):
+        """Numeric only: raises ``ValueError`` (use :meth:`subs`)."""
+        self._numeric_only("stable")
+
+    def modal_coordinates(self, y):
+        """Numeric only: raises ``ValueError`` (use :meth:`subs`)."""
+        self._numeric_only("modal_coordinates")
+
+    def linear_solution(self, t, y0):
+        """Numeric only: raises ``ValueError`` (use :meth:`subs`)."""
+        self._numeric_only("linear_solution")
+
+    def subs(self, values: Mapping) -> NormalModes:
+        """The numeric :class:`NormalModes` for values of :attr:`parameters` (keyed by symbol or name).
+
+        Raises
+        ------
+        ValueError
+            If a parameter has no value or an unknown one is given, or the values make the
+            equilibrium or a parameter not a finite real number.
+        """
+        from .lagrangian import _match_parameters
+        if not isinstance(values, Mapping):
+            raise ValueError(f"values must be a mapping parameter -> number, got {values!r}")
+        vals = {k: sp.Float(v) for k, v in _match_parameters(self.parameters, values).items()}
+
+        def number(expr, what):
+            z = complex(sp.sympify(expr).xreplace(vals).evalf())
+            if abs(z.imag) > 1e-12 * max(1.0, abs(z.real)) or not np.isfinite(z.real):
+                raise ValueError(f"{what} = {expr} is not a finite real number for these values ({z})")
+            return z.real
+
+        q0 = [number(e, f"equilibrium of {q}") for e, q in zip(self.equilibrium, self.coordinates)]
+        params = {p: number(self._parameter_exprs.get(p, p), f"parameter {p}") for p in self._system.parameters}
+        return normal_modes(self._system, q0, params)
+
+    def __repr__(self) -> str:
+        w2 = self._roots if self._roots is not None else f"<no closed form: {self._reason}>"
+        return f"SymbolicNormalModes(omega_squared={w2}, equilibrium={self.equilibrium})"
+
+
+# -- input --------------------------------------------------------------------------------------
+def _equilibrium_exprs(system, equilibrium) -> list:
+    """The equilibrium as a list of sympy numbers or expressions, in coordinate order."""
     coords = system.coordinates
     n = len(coords)
     if isinstance(equilibrium, Mapping):
@@ -137,97 +339,347 @@ def _equilibrium_values(system, equilibrium) -> np.ndarray:
             raise ValueError(f"equilibrium: no value for the coordinates {missing}")
         values = [vals[q] for q in coords]
     else:
-        try:
-            values = list(np.atleast_1d(np.asarray(equilibrium, dtype=float)))
-        except (TypeError, ValueError):
+        if isinstance(equilibrium, (str, bytes)):
             raise ValueError(f"equilibrium must be a mapping coordinate -> value or a sequence of "
-                             f"{n} numbers, got {equilibrium!r}") from None
+                             f"{n} numbers, got {equilibrium!r}")
+        if isinstance(equilibrium, (sp.Basic, int, float, np.number)) and not isinstance(equilibrium, sp.MatrixBase):
+            values = [equilibrium]
+        else:
+            try:
+                values = list(np.asarray(equilibrium, dtype=object).ravel()) \
+                    if not isinstance(equilibrium, sp.MatrixBase) else list(equilibrium)
+            except (TypeError, ValueError):
+                raise ValueError(f"equilibrium must be a mapping coordinate -> value or a sequence of "
+                                 f"{n} numbers, got {equilibrium!r}") from None
         if len(values) != n:
             raise ValueError(f"equilibrium must give {n} values (one per coordinate), got {len(values)}")
-    try:
-        q0 = np.array([float(v) for v in values])
-    except (TypeError, ValueError):
-        raise ValueError(f"equilibrium values must be real numbers, got {values!r}") from None
-    if not np.all(np.isfinite(q0)):
-        raise ValueError(f"equilibrium values must be finite, got {q0}")
-    return q0
+    out = []
+    for q, v in zip(coords, values):
+        if isinstance(v, (str, bytes)):
+            raise ValueError(f"equilibrium values must be real numbers or sympy expressions, got {v!r} for {q}")
+        try:
+            e = sp.sympify(v)
+        except (sp.SympifyError, TypeError):
+            raise ValueError(f"equilibrium values must be real numbers or sympy expressions, got {v!r} for {q}") \
+                from None
+        if not isinstance(e, sp.Expr) or e.atoms(AppliedUndef) or e.atoms(sp.Derivative) \
+                or system.t in e.free_symbols:
+            raise ValueError(f"equilibrium value for {q} must be a number or an expression in parameters, got {v!r}")
+        if e.is_number:
+            z = complex(e)
+            if z.imag != 0 or not np.isfinite(z.real):
+                raise ValueError(f"equilibrium values must be finite real numbers, got {v!r} for {q}")
+        out.append(e)
+    return out
 
 
-def normal_modes(system, equilibrium, parameter_values: Mapping | None = None) -> NormalModes:
+def _symbolic_parameters(system, parameter_values) -> dict:
+    """``{parameter symbol: sympy value}`` for the given values (keyed by symbol or name); the
+    others are left out (they stay symbols)."""
+    params = system.parameters
+    by_name = {}
+    for p in params:
+        by_name.setdefault(str(p), []).append(p)
+    out = {}
+    for key, value in dict(parameter_values or {}).items():
+        sym = key if isinstance(key, sp.Symbol) and key in params else None
+        if sym is None:
+            same = by_name.get(str(key), [])
+            if len(same) > 1:
+                raise ValueError(f"parameter name {str(key)!r} is ambiguous (symbols with different "
+                                 "assumptions share it); key the value by the symbol itself")
+            sym = same[0] if same else None
+        if sym is None:
+            raise ValueError(f"unknown parameter {key!r}; the Lagrangian's parameters are {sorted(map(str, params))}")
+        if sym in out:
+            raise ValueError(f"parameter {key} is given twice")
+        if isinstance(value, (str, bytes)):
+            raise ValueError(f"parameter {key} must be a real number or a sympy expression, got {value!r}")
+        try:
+            e = sp.sympify(value)
+        except (sp.SympifyError, TypeError):
+            raise ValueError(f"parameter {key} must be a real number or a sympy expression, got {value!r}") from None
+        if not isinstance(e, sp.Expr) or e.atoms(AppliedUndef) or e.atoms(sp.Derivative) \
+                or system.t in e.free_symbols:
+            raise ValueError(f"parameter {key} must be a number or an expression in parameters, got {value!r}")
+        if e.is_number:
+            z = complex(e)
+            if z.imag != 0 or not np.isfinite(z.real):
+                raise ValueError(f"parameter {key} must be a finite real number, got {value!r}")
+        out[sym] = e
+    return out
+
+
+def _angle_like(U, q) -> bool:
+    """True if ``q`` enters ``U`` only through trigonometric functions (an angle: scale 1 rad)."""
+    from sympy.functions.elementary.trigonometric import TrigonometricFunction
+    rest = U.replace(lambda a: isinstance(a, TrigonometricFunction) and a.has(q), lambda a: sp.Symbol("_trig"))
+    return q not in rest.free_symbols
+
+
+def _linearisation(system):
+    """``(U, grad U, K(q) = Hessian of U, M(q), gyroscopic G(q))`` in the plain symbols."""
+    L = system._autonomous_L_sym
+    if L is None:
+        raise ValueError("L depends explicitly on t: there is no equilibrium at rest to linearise about "
+                         "(go to a frame in which L is time independent)")
+    q, u = system._q, system._u
+    n = len(q)
+    zero_u = {ui: 0 for ui in u}
+    U = -L.xreplace(zero_u)
+    grad = [sp.diff(U, qi) for qi in q]
+    K = sp.Matrix(n, n, lambda i, j: sp.diff(grad[i], q[j]))
+    M = sp.Matrix(n, n, lambda i, j: sp.diff(L, u[i], u[j])).xreplace(zero_u)
+    # gyroscopic terms: L1 = b(q) . q' gives G_ij = db_i/dq_j - db_j/dq_i in M x'' + G x' + K x = 0
+    b = [sp.diff(L, ui).xreplace(zero_u) for ui in u]
+    G = [[(sp.diff(b[i], q[j]), sp.diff(b[j], q[i])) for j in range(n)] for i in range(n)]
+    return U, grad, K, M, G
+
+
+def _check_system(system):
+    if system.constraints:
+        raise ValueError("normal_modes needs independent coordinates: eliminate the constraints first")
+    if system.dissipation != 0 or system.forces:
+        raise ValueError("normal_modes treats the conservative Lagrangian only: leave out dissipation and forces")
+
+
+def _gyroscopic_message(Gyr) -> str:
+    return ("L has terms linear in the velocities that act as gyroscopic (or magnetic) forces at this point "
+            f"(antisymmetric matrix G = {Gyr} in M x'' + G x' + K x = 0): "
+            "the modes then solve a quadratic eigenproblem, which normal_modes does not treat; "
+            "eliminate the cyclic coordinates first if that removes them (LagrangianSystem.reduce, Routh's "
+            "procedure: the effective potential)")
+
+
+def normal_modes(system, equilibrium, parameter_values: Mapping | None = None):
     """Normal modes of a :class:`~mechanics.LagrangianSystem` about an equilibrium at rest.
 
     Parameters
     ----------
     system : LagrangianSystem
-        Without constraints, dissipation or forces, and with ``L`` not depending on ``t``.
+        Without constraints, dissipation or forces, and with ``L`` not depending explicitly on
+        ``t`` (decided after simplification, :attr:`~mechanics.LagrangianSystem.explicit_time_dependence`).
     equilibrium : mapping or sequence
         ``{coordinate: value}`` (keys the coordinates or their names) or the values in
-        coordinate order (rad for angles).
-    parameter_values : dict
-        Value of every parameter of ``L``, keyed by symbol or name.
+        coordinate order (rad for angles). Values may be sympy expressions in parameters
+        (``theta0``, ``ell**2/(m k)``): the result is then symbolic.
+    parameter_values : mapping or None
+        Value of every parameter of ``L``, keyed by symbol or name: numbers give the numeric
+        :class:`NormalModes`. ``None`` (or sympy expressions among the values, such as
+        ``{omega: sp.sqrt(g/(R*sp.cos(theta0)))}``) gives the closed form,
+        :class:`SymbolicNormalModes`, with the parameters not given left as symbols. A system
+        without parameters and a numeric equilibrium gives numeric modes either way.
 
     Returns
     -------
-    NormalModes
+    NormalModes or SymbolicNormalModes
 
     Raises
     ------
     ValueError
         If the point is not an equilibrium (the message gives the generalised force
-        ``-dU/dq`` there), a parameter has no value, ``L`` has terms linear in the velocities
-        that act as gyroscopic (or magnetic) forces at the equilibrium, or the system has
-        constraints, dissipation, forces or an explicit time dependence.
+        ``-dU/dq`` there: a residual that is not a round-off residue of the terms it is made
+        of; symbolically, one that does not vanish for all parameter values), a parameter has
+        no value (numeric case), ``L`` has terms linear in the velocities that act as
+        gyroscopic (or magnetic) forces at the equilibrium, the mass matrix is not positive
+        definite there, or the system has constraints, dissipation, forces or an explicit time
+        dependence.
+
+    Notes
+    -----
+    The tests are scale-free. The equilibrium test compares ``dU/dq_i`` at the point with its
+    rounding magnitude (:mod:`mechanics._scales`: the sizes of the terms it is a sum of, and
+    the change a displacement of each coordinate by its own scale, 1 rad for an angle, would
+    make); it refuses a residual larger than ``1e-9`` of that. An ``omega^2`` within ``1e-10`` of
+    the scale of ``M^{-1} K`` (built from the magnitudes of the entries of ``K``) is a zero mode,
+    set to exactly 0 and listed in ``zero_modes``; only a clearly negative ``omega^2`` is an
+    instability. Zero modes are neutral in the linear approximation and decide nothing about
+    nonlinear stability. The minimum criterion (stable where ``U`` is minimal) and these modes
+    hold without velocity-linear (gyroscopic) terms only; a velocity-linear term that is a total
+    time derivative (no antisymmetric part) is accepted.
+
+    Examples
+    --------
+    A pendulum (``theta`` from the downward vertical), numerically and in closed form:
+
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, normal_modes
+    >>> t, m, g, l = sp.symbols("t m g l", positive=True)
+    >>> th = sp.Function("theta")(t)
+    >>> S = LagrangianSystem(m * l**2 * th.diff(t)**2 / 2 + m * g * l * sp.cos(th), [th], t)
+    >>> normal_modes(S, [0.0], {"m": 1e-9, "g": 9.81, "l": 0.01}).frequencies.round(4)
+    array([31.3209])
+    >>> normal_modes(S, [sp.pi]).omega_squared
+    [-g/l]
+    >>> normal_modes(S, [1.0], {"m": 1e-9, "g": 9.81, "l": 0.01})
+    Traceback (most recent call last):
+    ...
+    ValueError: the point {'theta(t)': 1.0} is not an equilibrium: the generalised force -dU/dq there is (theta(t): -8.25483e-11), not 0 (the residual is 0.18 of the size of the terms it is made of)
     """
+    _check_system(system)
+    q0 = _equilibrium_exprs(system, equilibrium)
+    symbolic = any(not e.is_number for e in q0)
+    if parameter_values is None:
+        symbolic = symbolic or bool(system.parameters)
+    elif not isinstance(parameter_values, Mapping):
+        raise ValueError(f"parameter_values must be a mapping parameter -> value, got {parameter_values!r}")
+    else:
+        symbolic = symbolic or any(not sp.sympify(v).is_number for v in parameter_values.values()
+                                   if isinstance(v, sp.Basic))
+    if symbolic:
+        return _symbolic_modes(system, q0, _symbolic_parameters(system, parameter_values))
+    return _numeric_modes(system, np.array([float(e) for e in q0]), parameter_values or {})
+
+
+def _numeric_modes(system, q0, parameter_values) -> NormalModes:
     from .lagrangian import _match_parameters
 
-    if system.constraints:
-        raise ValueError("normal_modes needs independent coordinates: eliminate the constraints first")
-    if system.dissipation != 0 or system.forces:
-        raise ValueError("normal_modes treats the conservative Lagrangian only: leave out dissipation and forces")
-    if system.t in system._L_sym.free_symbols:
-        raise ValueError("L depends explicitly on t: there is no equilibrium at rest to linearise about "
-                         "(go to a frame in which L is time independent)")
-    q0 = _equilibrium_values(system, equilibrium)
-    subs = _match_parameters(system.parameters, parameter_values or {})
-    q, u = system._q, system._u
+    subs = _match_parameters(system.parameters, parameter_values)
+    U, grad, K_sym, M_sym, G_sym = _linearisation(system)
+    q = system._q
     n = len(q)
-    zero_u = {ui: 0 for ui in u}
-    at = {s_: sp.Float(float(v), 17) for s_, v in {**dict(zip(q, q0)), **subs}.items()}
-    U = -system._L_sym.xreplace(zero_u)
-    grad = [sp.diff(U, qi) for qi in q]
-    K_sym = sp.Matrix(n, n, lambda i, j: sp.diff(grad[i], q[j]))
-    M_sym = system._mass_sym.xreplace(zero_u)
+    at = {**dict(zip(q, map(float, q0))), **{k: float(v) for k, v in subs.items()}}
+    # the natural scale of each coordinate: 1 rad for an angle, else its own size
+    mags = {qi: (max(abs(v), 1.0) if _angle_like(U, qi) else abs(v)) for qi, v in zip(q, q0)}
 
-    def num(expr):
-        v = complex(sp.sympify(sp.sympify(expr).xreplace(at)).evalf())
-        return v.real
+    def vm(expr):
+        return value_and_magnitude(expr, at, mags)
 
-    force = -np.array([num(gi) for gi in grad])
-    K = np.array([[num(K_sym[i, j]) for j in range(n)] for i in range(n)])
-    M = np.array([[num(M_sym[i, j]) for j in range(n)] for i in range(n)])
-    scale = max(1.0, np.abs(K).max() * max(1.0, np.abs(q0).max()))
-    if np.abs(force).max() > 1e-9 * scale:
+    F = [vm(gi) for gi in grad]
+    force = -np.array([f[0].real for f in F])
+    if not all(np.isfinite(f[0]) for f in F):
+        raise ValueError(f"the generalised force is not finite at {q0}: a coordinate singularity")
+    bad = [i for i, (v, m) in enumerate(F) if not is_roundoff(v, m, EQUILIBRIUM_RTOL)]
+    if bad:
         names = ", ".join(f"{c}: {f:.6g}" for c, f in zip(system.coordinates, force))
-        raise ValueError(f"the point {dict(zip(map(str, system.coordinates), q0))} is not an equilibrium: "
-                         f"the generalised force -dU/dq there is ({names}), not 0")
-    # gyroscopic terms: L1 = b(q) . q' gives G_ij = db_i/dq_j - db_j/dq_i in M x'' + G x' + K x = 0
-    b = [d.xreplace(zero_u) for d in system._dLdu]
-    Gyr = np.array([[num(sp.diff(b[i], q[j]) - sp.diff(b[j], q[i])) for j in range(n)] for i in range(n)])
-    if np.abs(Gyr).max() > 1e-12 * max(1.0, np.abs(M).max(), np.abs(K).max()):
-        raise ValueError(
-            "L has terms linear in the velocities that act as gyroscopic (or magnetic) forces at this point "
-            f"(antisymmetric matrix G = {np.array2string(Gyr, precision=4)} in M x'' + G x' + K x = 0): "
-            "the modes then solve a quadratic eigenproblem, which normal_modes does not treat; "
-            "eliminate the cyclic coordinates first (Routh's procedure: the effective potential)")
+        ratio = max(abs(F[i][0]) / F[i][1] for i in bad)
+        raise ValueError(f"the point {dict(zip(map(str, system.coordinates), q0.tolist()))} is not an equilibrium: "
+                         f"the generalised force -dU/dq there is ({names}), not 0 (the residual is {ratio:.2g} "
+                         "of the size of the terms it is made of)")
+    KV = [[vm(K_sym[i, j]) for j in range(n)] for i in range(n)]
+    K = np.array([[KV[i][j][0].real for j in range(n)] for i in range(n)])
+    Kmag = np.array([[KV[i][j][1] for j in range(n)] for i in range(n)])
+    M = np.array([[vm(M_sym[i, j])[0].real for j in range(n)] for i in range(n)])
     if not np.all(np.isfinite(M)) or not np.all(np.isfinite(K)):
         raise ValueError(f"M or K is not finite at {q0}: a coordinate singularity")
+    gyro = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1, n):
+            (v1, m1), (v2, m2) = vm(G_sym[i][j][0]), vm(G_sym[i][j][1])
+            if not is_roundoff(v1 - v2, m1 + m2, ROUNDOFF):
+                gyro[i, j], gyro[j, i] = (v1 - v2).real, (v2 - v1).real
+    if np.any(gyro):
+        raise ValueError(_gyroscopic_message(np.array2string(gyro, precision=4)))
+    K = (K + K.T) / 2
     try:
         w2, S = scipy.linalg.eigh(K, M)
     except np.linalg.LinAlgError:
         raise ValueError(f"the mass matrix at the equilibrium is not positive definite: M = {M}") from None
+    d = np.sqrt(np.abs(np.diag(M)))
+    scale = max(float(np.abs(w2).max()), float((np.maximum(Kmag, Kmag.T) / np.outer(d, d)).max()))
+    zero = tuple(int(k) for k in np.flatnonzero(np.abs(w2) <= ZERO_MODE_RTOL * scale))
+    w2 = w2.copy()
+    w2[list(zero)] = 0.0
     for k in range(n):  # a deterministic sign: the largest entry of each shape positive
         j = np.argmax(np.abs(S[:, k]))
         if S[j, k] < 0:
             S[:, k] = -S[:, k]
     return NormalModes(omega_squared=w2, shapes=S, mass_matrix=M, stiffness_matrix=K, equilibrium=q0,
-                       coordinates=list(system.coordinates))
+                       coordinates=list(system.coordinates), zero_modes=zero)
+
+
+# -- closed form ----------------------------------------------------------------------------------
+def _tidy(e, max_ops: int = 300):
+    """Bounded tidy-up of a matrix entry or root (``cancel`` and ``factor``; no ``simplify``)."""
+    e = sp.sympify(e)
+    if e.is_number or sp.count_ops(e) > max_ops:
+        return e
+    return sp.factor(sp.cancel(e))
+
+
+def _symbolic_modes(system, q0, pexprs) -> SymbolicNormalModes:
+    U, grad, K_sym, M_sym, G_sym = _linearisation(system)
+    q = system._q
+    n = len(q)
+    at = {**dict(zip(q, q0)), **pexprs}
+
+    def ev(expr):
+        return sp.sympify(expr).xreplace(at)
+
+    for i, gi in enumerate(grad):
+        r = ev(gi)
+        if not vanishes_identically(r):
+            raise ValueError(
+                f"the point {dict(zip(map(str, system.coordinates), q0))} is not an equilibrium for all values "
+                f"of the parameters: the generalised force -dU/d{system.coordinates[i]} there is {-_tidy(r)}, not 0 "
+                "(give the equilibrium as a solution of dU/dq = 0, or express a parameter through it in "
+                "parameter_values)")
+    for i in range(n):
+        for j in range(i + 1, n):
+            gij = ev(G_sym[i][j][0] - G_sym[i][j][1])
+            if not vanishes_identically(gij):
+                raise ValueError(_gyroscopic_message(f"G[{i + 1},{j + 1}] = {_tidy(gij)}"))
+    M = sp.Matrix(n, n, lambda i, j: _tidy(ev(M_sym[i, j])))
+    K = sp.Matrix(n, n, lambda i, j: _tidy(ev(K_sym[i, j])))
+    if any(e.has(sp.nan, sp.zoo, sp.oo, -sp.oo) for e in list(M) + list(K)):
+        raise ValueError(f"M or K is not finite at {q0}: a coordinate singularity")
+    if vanishes_identically(M.det()):
+        raise ValueError(f"the mass matrix at the equilibrium is singular: M = {M}")
+    w2 = sp.Symbol("omega^2")
+    roots, reason = None, None
+    if n > 3:
+        poly = None
+        reason = f"{n} coordinates (closed forms are attempted for at most 3)"
+    else:
+        poly = sp.factor((K - w2 * M).det(method="berkowitz"))
+        roots, reason = _roots(poly, w2, n)
+    if roots is not None:
+        roots = _sorted_roots(roots)
+    return SymbolicNormalModes(system=system, mass_matrix=M, stiffness_matrix=K, equilibrium=q0,
+                               parameter_exprs=pexprs, omega2=w2, characteristic_polynomial=poly,
+                               roots=roots, reason=reason)
+
+
+def _roots(poly, w2, n):
+    """Roots of the characteristic polynomial in ``w2`` from its factors of degree <= 2."""
+    num = sp.together(poly).as_numer_denom()[0]
+    _, factors = sp.factor_list(num)
+    roots = []
+    for f, mult in factors:
+        if not f.has(w2):
+            continue
+        try:
+            P = sp.Poly(f, w2)
+        except sp.PolynomialError:
+            return None, f"the characteristic polynomial is not polynomial in omega^2 ({f})"
+        deg = P.degree()
+        c = P.all_coeffs()
+        if deg == 1:
+            rs = [-c[1] / c[0]]
+        elif deg == 2:
+            a, b, cc = c
+            disc = _tidy(b ** 2 - 4 * a * cc)
+            rs = [(-b - sp.sqrt(disc)) / (2 * a), (-b + sp.sqrt(disc)) / (2 * a)]
+        else:
+            return None, (f"the characteristic polynomial det(K - omega^2 M) has an irreducible factor of degree "
+                          f"{deg} in omega^2, whose roots have no readable closed form")
+        roots += [_tidy(r) for r in rs] * mult
+    if len(roots) != n:
+        return None, f"found {len(roots)} roots of the characteristic polynomial for {n} coordinates"
+    out = []
+    for r in roots:
+        out.append(sp.Integer(0) if vanishes_identically(r) else r)
+    return out, None
+
+
+def _sorted_roots(roots):
+    syms = set()
+    for r in roots:
+        syms |= r.free_symbols
+    point = sample_values(syms, n_points=1)[0]
+    keys = []
+    for r in roots:
+        v, _ = value_and_magnitude(r, point)
+        keys.append(v.real if np.isfinite(v) else np.inf)
+    order = sorted(range(len(roots)), key=lambda i: (keys[i], str(roots[i])))
+    return [roots[i] for i in order]
