@@ -41,6 +41,18 @@ def _to_sympy(z: complex):
 
 _DERIVATIVES: dict = {}
 
+#: Fast paths: ``sympy function -> (value, derivative)`` in complex arithmetic.
+_ELEMENTARY = {
+    sp.sin: (cmath.sin, cmath.cos),
+    sp.cos: (cmath.cos, lambda z: -cmath.sin(z)),
+    sp.tan: (cmath.tan, lambda z: 1 / cmath.cos(z) ** 2),
+    sp.exp: (cmath.exp, cmath.exp),
+    sp.log: (cmath.log, lambda z: 1 / z),
+    sp.sinh: (cmath.sinh, cmath.cosh),
+    sp.cosh: (cmath.cosh, cmath.sinh),
+    sp.tanh: (cmath.tanh, lambda z: 1 / cmath.cosh(z) ** 2),
+}
+
 
 def _derivative(func, nargs: int, i: int):
     """``(dummies, df/da_i)`` of a sympy function class (cached)."""
@@ -88,6 +100,14 @@ def _eval(e, env: Mapping, mags: Mapping, memo: dict):
             m = abs(v) + abs(vx * vb ** (vx - 1)) * mb
             if not e.exp.is_Number and mx:
                 m += abs(v * cmath.log(vb)) * mx
+        except (ZeroDivisionError, OverflowError, ValueError) as exc:
+            raise _Undefined(str(exc)) from None
+    elif e.func in _ELEMENTARY and len(e.args) == 1:
+        va, ma = _eval(e.args[0], env, mags, memo)
+        f, df = _ELEMENTARY[e.func]
+        try:
+            v = f(va)
+            m = abs(v) + (abs(df(va)) * ma if ma else 0.0)
         except (ZeroDivisionError, OverflowError, ValueError) as exc:
             raise _Undefined(str(exc)) from None
     elif isinstance(e, sp.Function) and e.args:

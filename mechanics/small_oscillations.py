@@ -28,6 +28,7 @@ equilibrium of the reduced system.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -417,8 +418,19 @@ def _angle_like(U, q) -> bool:
     return q not in rest.free_symbols
 
 
+_LINEARISATIONS = weakref.WeakKeyDictionary()
+
+
 def _linearisation(system):
-    """``(U, grad U, K(q) = Hessian of U, M(q), gyroscopic G(q))`` in the plain symbols."""
+    """``(U, grad U, K(q) = Hessian of U, M(q), gyroscopic G(q), angle-like flags)`` in the plain
+    symbols (derived once per system, then cached)."""
+    out = _LINEARISATIONS.get(system)
+    if out is None:
+        out = _LINEARISATIONS[system] = _derive_linearisation(system)
+    return out
+
+
+def _derive_linearisation(system):
     L = system._autonomous_L_sym
     if L is None:
         raise ValueError("L depends explicitly on t: there is no equilibrium at rest to linearise about "
@@ -429,11 +441,16 @@ def _linearisation(system):
     U = -L.xreplace(zero_u)
     grad = [sp.diff(U, qi) for qi in q]
     K = sp.Matrix(n, n, lambda i, j: sp.diff(grad[i], q[j]))
-    M = sp.Matrix(n, n, lambda i, j: sp.diff(L, u[i], u[j])).xreplace(zero_u)
+    if L is system._L_sym:
+        M, dLdu = system._mass_sym.xreplace(zero_u), system._dLdu
+    else:
+        dLdu = [sp.diff(L, ui) for ui in u]
+        M = sp.Matrix(n, n, lambda i, j: sp.diff(dLdu[i], u[j])).xreplace(zero_u)
     # gyroscopic terms: L1 = b(q) . q' gives G_ij = db_i/dq_j - db_j/dq_i in M x'' + G x' + K x = 0
-    b = [sp.diff(L, ui).xreplace(zero_u) for ui in u]
+    b = [d.xreplace(zero_u) for d in dLdu]
     G = [[(sp.diff(b[i], q[j]), sp.diff(b[j], q[i])) for j in range(n)] for i in range(n)]
-    return U, grad, K, M, G
+    angles = [_angle_like(U, qi) for qi in q]
+    return U, grad, K, M, G, angles
 
 
 def _check_system(system):
@@ -535,12 +552,12 @@ def _numeric_modes(system, q0, parameter_values) -> NormalModes:
     from .lagrangian import _match_parameters
 
     subs = _match_parameters(system.parameters, parameter_values)
-    U, grad, K_sym, M_sym, G_sym = _linearisation(system)
+    U, grad, K_sym, M_sym, G_sym, angles = _linearisation(system)
     q = system._q
     n = len(q)
     at = {**dict(zip(q, map(float, q0))), **{k: float(v) for k, v in subs.items()}}
     # the natural scale of each coordinate: 1 rad for an angle, else its own size
-    mags = {qi: (max(abs(v), 1.0) if _angle_like(U, qi) else abs(v)) for qi, v in zip(q, q0)}
+    mags = {qi: (max(abs(v), 1.0) if angle else abs(v)) for qi, v, angle in zip(q, q0, angles)}
 
     def vm(expr):
         return value_and_magnitude(expr, at, mags)
@@ -598,7 +615,7 @@ def _tidy(e, max_ops: int = 300):
 
 
 def _symbolic_modes(system, q0, pexprs) -> SymbolicNormalModes:
-    U, grad, K_sym, M_sym, G_sym = _linearisation(system)
+    U, grad, K_sym, M_sym, G_sym, _ = _linearisation(system)
     q = system._q
     n = len(q)
     at = {**dict(zip(q, q0)), **pexprs}

@@ -127,3 +127,212 @@ def test_bad_input():
     damped = LagrangianSystem(m * x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t, dissipation=x.diff(t) ** 2)
     with pytest.raises(ValueError, match="dissipation"):
         damped.normal_modes([0], {m: 1.0, k: 1.0})
+
+
+# =========================================================== scale-free tolerances
+def pendulum():
+    th = sp.Function("theta")(t)
+    return th, LagrangianSystem(m * l ** 2 * th.diff(t) ** 2 / 2 + m * g * l * sp.cos(th), [th], t)
+
+
+def test_a_tiny_pendulum_is_still_only_in_equilibrium_at_the_bottom():
+    th, S = pendulum()
+    tiny = {"m": 1e-9, "l": 0.01, "g": 9.81}
+    with pytest.raises(ValueError, match=r"not an equilibrium.*theta\(t\): -8.2548\de-11.*residual is 0.18"):
+        S.normal_modes([1.0], tiny)
+    with pytest.raises(ValueError, match="not an equilibrium"):
+        S.normal_modes([1e-6], tiny)  # 1 micro-radian is not round-off
+    np.testing.assert_allclose(S.normal_modes([0.0], tiny).omega_squared, [9.81 / 0.01], rtol=1e-14)
+    # an angle that is zero up to round-off (1e-17 rad) is the equilibrium, whatever the scale
+    np.testing.assert_allclose(S.normal_modes([1e-17], tiny).omega_squared, [9.81 / 0.01], rtol=1e-12)
+    up = S.normal_modes([np.pi], tiny)
+    np.testing.assert_allclose(up.omega_squared, [-9.81 / 0.01], rtol=1e-12)
+
+
+@pytest.mark.parametrize("factor", [1.0, 1e-12, 1e12, 9.109e-31])
+def test_multiplying_the_lagrangian_by_a_constant_changes_no_answer(factor):
+    th, S0 = hoop()
+    S = LagrangianSystem(factor * S0.L, [th], t)
+    vals = {m: 0.1, g: 9.81, R: 0.5, w: 6.0}
+    th0 = float(np.arccos(9.81 / (0.5 * 36.0)))
+    side = S.normal_modes([th0], vals)
+    np.testing.assert_allclose(side.omega_squared, [36.0 * np.sin(th0) ** 2], rtol=1e-10)
+    np.testing.assert_allclose(side.mass_matrix, factor * 0.1 * 0.25, rtol=1e-14)
+    with pytest.raises(ValueError, match="not an equilibrium"):
+        S.normal_modes([th0 + 1e-6], vals)
+    with pytest.raises(ValueError, match="not an equilibrium"):
+        S.normal_modes([1.0], vals)
+    bottom = S.normal_modes([0.0], vals)
+    assert not bottom.stable and bottom.zero_modes == ()
+    # a harmonic oscillator in electron units: kg and J/m^2 of atomic size
+    x = sp.Function("x")(t)
+    osc = LagrangianSystem(factor * (9.109e-31 * x.diff(t) ** 2 / 2 - 1e-18 * x ** 2 / 2), [x], t)
+    np.testing.assert_allclose(osc.normal_modes([0.0], {}).omega_squared, [1e-18 / 9.109e-31], rtol=1e-14)
+    with pytest.raises(ValueError, match="not an equilibrium"):
+        osc.normal_modes([1e-12], {})  # a picometre off is a force, not round-off
+
+
+def triatomic(scale_m=1.0, scale_k=1.0):
+    """A linear triatomic molecule (CO2): masses m, M, m on a line, two springs k."""
+    Mc = sp.Symbol("M", positive=True)
+    x = [sp.Function(f"x{i}")(t) for i in range(3)]
+    T = (m * x[0].diff(t) ** 2 + Mc * x[1].diff(t) ** 2 + m * x[2].diff(t) ** 2) / 2
+    V = k / 2 * ((x[1] - x[0] - l) ** 2 + (x[2] - x[1] - l) ** 2)
+    return Mc, x, LagrangianSystem(T - V, x, t)
+
+
+@pytest.mark.parametrize("mv, Mv, kv, lv", [(16.0, 12.0, 1.0, 1.16), (2.66e-26, 1.99e-26, 1.68e3, 1.16e-10)])
+def test_zero_mode_of_a_free_molecule_is_neutral(mv, Mv, kv, lv):
+    Mc, x, S = triatomic()
+    vals = {m: mv, Mc: Mv, k: kv, l: lv}
+    modes = S.normal_modes([-lv, 0.0, lv], vals)
+    # omega^2 = 0 (translation), k/m (symmetric stretch), k/m (1 + 2m/M) (antisymmetric stretch)
+    assert modes.zero_modes == (0,) and modes.omega_squared[0] == 0.0
+    np.testing.assert_allclose(modes.omega_squared[1:], [kv / mv, kv / mv * (1 + 2 * mv / Mv)], rtol=1e-12)
+    assert modes.stable and modes.frequencies[0] == 0.0 and modes.periods[0] == np.inf
+    np.testing.assert_allclose(modes.shapes[:, 0], np.ones(3) / np.sqrt(2 * mv + Mv), rtol=1e-12)
+    # the zero mode drifts: a push of the whole molecule moves it uniformly
+    lin = modes.linear_solution([0.0, 2.0], [-lv, 0.0, lv, 0.3 * lv, 0.3 * lv, 0.3 * lv])
+    np.testing.assert_allclose(lin[:3, 1], [-0.4 * lv, 0.6 * lv, 1.6 * lv], rtol=1e-12)
+
+
+def test_hoop_exactly_at_the_bifurcation_has_a_zero_mode():
+    th, S = hoop()
+    gv, Rv = 9.81, 0.5
+    modes = S.normal_modes([0.0], {m: 0.1, g: gv, R: Rv, w: np.sqrt(gv / Rv)})
+    assert modes.zero_modes == (0,) and modes.omega_squared[0] == 0.0
+    assert modes.stable and modes.frequencies[0] == 0.0
+    # a clearly negative omega^2 (just above the bifurcation) is an instability, with its growth rate
+    above = S.normal_modes([0.0], {m: 0.1, g: gv, R: Rv, w: np.sqrt(gv / Rv) * (1 + 1e-6)})
+    assert above.zero_modes == () and not above.stable
+    rate = np.sqrt(-above.omega_squared[0])
+    np.testing.assert_allclose(rate, np.sqrt(2e-6 * gv / Rv), rtol=1e-5)
+    with pytest.raises(ValueError, match=rf"growth rate {rate:.6g} 1/s"):
+        above.frequencies
+
+
+def test_bead_on_a_rotating_rod_in_cartesian_form():
+    # x = r cos(w t), y = r sin(w t): t appears in L but cancels; the bead is repelled from the axis
+    r = sp.Function("r")(t)
+    L = m * ((r * sp.cos(w * t)).diff(t) ** 2 + (r * sp.sin(w * t)).diff(t) ** 2) / 2
+    S = LagrangianSystem(L, [r], t)
+    modes = S.normal_modes([0.0], {m: 0.2, w: 3.0})
+    np.testing.assert_allclose(modes.omega_squared, [-9.0], rtol=1e-14)
+    with pytest.raises(ValueError, match="growth rate 3 1/s"):
+        modes.frequencies
+    sym = S.normal_modes([0])
+    assert sym.omega_squared == [-w ** 2]
+
+
+# =========================================================== closed form
+def cart_pendulum():
+    Mc = sp.Symbol("M", positive=True)
+    x, th = sp.Function("x")(t), sp.Function("theta")(t)
+    L = ((Mc + m) * x.diff(t) ** 2 / 2 + m * l * x.diff(t) * th.diff(t) * sp.cos(th)
+         + m * l ** 2 * th.diff(t) ** 2 / 2 + m * g * l * sp.cos(th))
+    return Mc, x, th, LagrangianSystem(L, [x, th], t)
+
+
+def test_cart_pendulum_closed_form():
+    Mc, x, th, S = cart_pendulum()
+    modes = S.normal_modes({x: 0, th: 0})
+    w2 = modes.omega_squared
+    assert w2[0] == 0 and sp.simplify(w2[1] - g * (Mc + m) / (Mc * l)) == 0
+    assert modes.zero_modes == (0,)
+    assert modes.mass_matrix == sp.Matrix([[Mc + m, m * l], [m * l, m * l ** 2]])
+    assert modes.stiffness_matrix == sp.Matrix([[0, 0], [0, g * l * m]])
+    assert modes.parameters == {Mc, m, l, g}
+    # the numeric modes for values agree with the closed form
+    vals = {"M": 3.0, "m": 0.5, "l": 0.4, "g": 9.81}
+    num = modes.subs(vals)
+    np.testing.assert_allclose(num.omega_squared, [0.0, 9.81 * 3.5 / (3.0 * 0.4)], rtol=1e-12)
+    np.testing.assert_allclose(num.omega_squared, S.normal_modes([0, 0], vals).omega_squared, rtol=1e-14)
+    for name in ("frequencies", "periods", "shapes", "stable"):
+        with pytest.raises(ValueError, match=rf"{name} needs numbers.*subs"):
+            getattr(modes, name)
+    with pytest.raises(ValueError, match="needs numbers"):
+        modes.linear_solution([0.0], [0, 0, 0, 0])
+    with pytest.raises(ValueError, match="parameters left without values"):
+        modes.subs({"M": 3.0})
+    with pytest.raises(ValueError, match="mapping"):
+        modes.subs([3.0])
+
+
+def test_double_pendulum_closed_form():
+    S = double_pendulum_lagrangian()
+    m1, m2, l1, l2 = sp.symbols("m1 m2 l1 l2", positive=True)
+    gs = next(p for p in S.parameters if str(p) == "g")
+    modes = S.normal_modes([0, 0])
+    # by hand: m1 l1 l2 w^4 - (m1 + m2)(l1 + l2) g w^2 + (m1 + m2) g^2 = 0
+    ps = {str(p): p for p in S.parameters}
+    m1, m2, l1, l2 = ps["m1"], ps["m2"], ps["l1"], ps["l2"]
+    b = (m1 + m2) * (l1 + l2)
+    disc = sp.sqrt(b ** 2 - 4 * m1 * (m1 + m2) * l1 * l2)
+    hand = [gs * (b - disc) / (2 * m1 * l1 * l2), gs * (b + disc) / (2 * m1 * l1 * l2)]
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        v = dict(zip([m1, m2, l1, l2, gs], rng.uniform(0.2, 3.0, 5)))
+        got = [float(e.xreplace(v)) for e in modes.omega_squared]
+        np.testing.assert_allclose(got, [float(e.xreplace(v)) for e in hand], rtol=1e-12)
+        np.testing.assert_allclose(got, modes.subs(v).omega_squared, rtol=1e-10)
+    unit = [sp.nsimplify(e.xreplace({m1: 1, m2: 1, l1: 1, l2: 1})) for e in modes.omega_squared]
+    assert [sp.simplify(u - e) for u, e in zip(unit, [(2 - sp.sqrt(2)) * gs, (2 + sp.sqrt(2)) * gs])] == [0, 0]
+
+
+def test_three_mass_chain_closed_form_and_four_masses_have_none():
+    x = [sp.Function(f"x{i}")(t) for i in range(4)]
+    T = sum(m * xi.diff(t) ** 2 / 2 for xi in x[:3])
+    V = k / 2 * (x[0] ** 2 + (x[1] - x[0]) ** 2 + (x[2] - x[1]) ** 2 + x[2] ** 2)
+    chain = LagrangianSystem(T - V, x[:3], t).normal_modes([0, 0, 0])
+    expected = [(2 - sp.sqrt(2)) * k / m, 2 * k / m, (2 + sp.sqrt(2)) * k / m]
+    assert [sp.simplify(a - b) for a, b in zip(chain.omega_squared, expected)] == [0, 0, 0]
+    T4 = sum(m * xi.diff(t) ** 2 / 2 for xi in x)
+    V4 = k / 2 * (x[0] ** 2 + sum((x[i + 1] - x[i]) ** 2 for i in range(3)) + x[3] ** 2)
+    four = LagrangianSystem(T4 - V4, x, t).normal_modes([0, 0, 0, 0])
+    assert four.mass_matrix == m * sp.eye(4) and four.stiffness_matrix[0, :] == sp.Matrix([[2 * k, -k, 0, 0]])
+    with pytest.raises(ValueError, match="no closed form.*4 coordinates.*subs"):
+        four.omega_squared
+    np.testing.assert_allclose(four.subs({m: 1.0, k: 1.0}).omega_squared,
+                               4 * np.sin(np.arange(1, 5) * np.pi / 10) ** 2, rtol=1e-12)
+
+
+def test_symbolic_equilibrium_hoop_above_the_bifurcation():
+    th, S = hoop()
+    th0 = sp.Symbol("theta0", positive=True)
+    # the side equilibrium cos(theta0) = g/(R omega^2): give omega through theta0
+    modes = S.normal_modes({th: th0}, {w: sp.sqrt(g / (R * sp.cos(th0)))})
+    (w2,) = modes.omega_squared
+    assert sp.simplify(w2 - g * sp.sin(th0) ** 2 / (R * sp.cos(th0))) == 0
+    assert modes.parameters == {th0, g, R, m}
+    num = modes.subs({"theta0": 0.9, "g": 9.81, "R": 0.5, "m": 0.1})
+    ws2 = 9.81 / (0.5 * np.cos(0.9))
+    np.testing.assert_allclose(num.omega_squared, [ws2 * np.sin(0.9) ** 2], rtol=1e-12)
+    # theta0 free: not an equilibrium for every theta0
+    with pytest.raises(ValueError, match="not an equilibrium for all values of the parameters"):
+        S.normal_modes({th: th0})
+    # the exact bottom is one; a symbolic zero mode at omega^2 = g/R
+    crit = S.normal_modes([0], {w: sp.sqrt(g / R)})
+    assert crit.omega_squared == [0] and crit.zero_modes == (0,)
+
+
+def test_symbolic_bad_input():
+    th, S = hoop()
+    with pytest.raises(ValueError, match="unknown parameter 'q'"):
+        S.normal_modes([0], {"q": sp.Symbol("a")})
+    with pytest.raises(ValueError, match="parameter m must be a real number"):
+        S.normal_modes([0], {"m": "heavy"})
+    with pytest.raises(ValueError, match="parameter m must be a real number or a sympy expression"):
+        S.normal_modes([0], {"m": "heavy", "g": sp.Symbol("G")})
+    with pytest.raises(ValueError, match="real numbers or sympy expressions"):
+        S.normal_modes(["zero"])
+    with pytest.raises(ValueError, match="number or an expression in parameters"):
+        S.normal_modes([th])
+    with pytest.raises(ValueError, match="finite real"):
+        S.normal_modes([sp.nan])
+    with pytest.raises(ValueError, match="parameter_values must be a mapping"):
+        S.normal_modes([0], [1.0, 2.0])
+    B, e = sp.symbols("B e", positive=True)
+    x, y = sp.Function("x")(t), sp.Function("y")(t)
+    L = m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2 + e * B / 2 * (x * y.diff(t) - y * x.diff(t)) - k * (x ** 2 + y ** 2) / 2
+    with pytest.raises(ValueError, match="gyroscopic"):
+        LagrangianSystem(L, [x, y], t).normal_modes([0, 0])
