@@ -798,8 +798,8 @@ class LagrangianSystem:
         sub = dict(zip(uc, sol))
         routhian = sum(p * u for p, u in zip(p_syms, uc)) - L
         reduced = (-routhian).xreplace(sub)
-        reduced = sp.together(reduced).xreplace(dict(zip(p_syms, [values[q] for q in cyc])))
-        reduced = _tidy(reduced)
+        # tidy with the momenta as symbols (numbers, floats above all, stop sympy's cancellations)
+        reduced = _tidy(sp.together(reduced)).xreplace(dict(zip(p_syms, [values[q] for q in cyc])))
         keep = [q for q in self.coordinates if q not in values]
         return LagrangianSystem(self._from_symbols(reduced), keep, self.t, constraints=self.constraints,
                                 dissipation=self.dissipation, forces=self.forces or None)
