@@ -714,3 +714,53 @@ def test_package_systems_compile_on_first_use_user_systems_in_the_background():
     assert user.rhs.background is True
     q, p = sp.symbols("q p")
     assert HamiltonianSystem(p ** 2 / 2 + q ** 2 / 2, [q], [p]).to_numeric().rhs.background is True
+
+
+# =========================================================== scale-free regularity, time dependence
+@pytest.mark.parametrize("factor", [1.0, 1e-12, 1e12])
+def test_regularity_does_not_depend_on_the_units(factor):
+    x, y = sp.Function("x")(t), sp.Function("y")(t)
+    # an electron in a harmonic trap, in SI units
+    e = LagrangianSystem(factor * (9.109e-31 * x.diff(t) ** 2 / 2 - 1e-18 * x ** 2 / 2), [x], t)
+    N = e.to_numeric({})
+    np.testing.assert_allclose(N.rhs(0.0, [1e-10, 0.0]), [0.0, -1e-18 / 9.109e-31 * 1e-10], rtol=1e-12)
+    # coordinates in very different units (a mass in kg next to a moment of inertia) are regular
+    LagrangianSystem(factor * (9.109e-31 * x.diff(t) ** 2 + 1e3 * y.diff(t) ** 2) / 2, [x, y], t)
+    # and a singular mass matrix is singular at every scale
+    with pytest.raises(ValueError, match="singular Lagrangian.*rank 1 < 2"):
+        LagrangianSystem(factor * 1e-30 * (x.diff(t) + y.diff(t)) ** 2 / 2 - x ** 2, [x, y], t)
+    with pytest.raises(ValueError, match="rank 0 < 1"):
+        LagrangianSystem(factor * x.diff(t) * x, [x], t)  # an all-zero mass matrix
+
+
+def test_bead_on_uniformly_rotating_rod_in_cartesian_form_has_a_jacobi_integral():
+    w = sp.Symbol("w", positive=True)
+    r = sp.Function("r")(t)
+    X, Y = r * sp.cos(w * t), r * sp.sin(w * t)
+    S = LagrangianSystem(m * (X.diff(t) ** 2 + Y.diff(t) ** 2) / 2, [r], t)
+    assert t in S.L.free_symbols and not S.explicit_time_dependence
+    assert sp.expand(S.energy - m * (r.diff(t) ** 2 - w ** 2 * r ** 2) / 2) == 0
+    plain = S.energy.xreplace({r.diff(t): sp.Symbol("v")}).xreplace({r: sp.Symbol("q")})
+    assert t not in plain.free_symbols and S.energy_rate == 0
+    # r'' = w^2 r: r = r0 cosh(w t) + v0/w sinh(w t); the Jacobi integral is conserved
+    N = S.to_numeric({m: 0.3, w: 2.0})
+    te = np.linspace(0.0, 1.5, 31)
+    tr = N.simulate([0.4, 0.1], (0.0, 1.5), t_eval=te, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(tr.y[0], 0.4 * np.cosh(2 * te) + 0.05 * np.sinh(2 * te), rtol=1e-8)
+    h = N.energy(tr.y)
+    np.testing.assert_allclose(h, 0.15 * (0.1 ** 2 - 4 * 0.4 ** 2), rtol=1e-8)
+    # a real drive is still explicit
+    driven = LagrangianSystem(S.L + r * sp.cos(w * t), [r], t)
+    assert driven.explicit_time_dependence and driven.energy is None
+
+
+def test_cyclic_coordinate_hidden_in_an_identity_and_time_in_a_constant():
+    x, phi = sp.Function("x")(t), sp.Function("phi")(t)
+    L = (x.diff(t) ** 2 + phi.diff(t) ** 2) / 2 * (sp.sin(phi) ** 2 + sp.cos(phi) ** 2) - k * x ** 2 / 2
+    S = LagrangianSystem(L, [x, phi], t)
+    assert S.cyclic_coordinates == [phi]
+    # a term that depends on t only changes nothing in the equations, but it is explicit dependence
+    T = LagrangianSystem(x.diff(t) ** 2 / 2 - k * x ** 2 / 2 + sp.sin(t) ** 2 + sp.cos(t) ** 2, [x], t)
+    assert not T.explicit_time_dependence and T.energy is not None
+    U = LagrangianSystem(x.diff(t) ** 2 / 2 - k * x ** 2 / 2 + 1e-12 * t * x, [x], t)
+    assert U.explicit_time_dependence and U.energy is None
