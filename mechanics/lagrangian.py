@@ -13,11 +13,15 @@ with :math:`M_{ij} = \\partial^2 L / \\partial \\dot q_i \\partial \\dot q_j` an
 holonomic constraints :math:`g_k(q, t) = 0` the Jacobian :math:`G_{ki} = \\partial g_k/\\partial q_i`
 and the Lagrange multipliers :math:`\\lambda_k(t)` (the generalised constraint force is
 :math:`G^T \\lambda`). It finds the cyclic coordinates and their conserved momenta
-(Noether), the energy function and its rate of change, the Hamiltonian
-(:meth:`LagrangianSystem.hamiltonian`), the normal modes about an equilibrium
-(:meth:`LagrangianSystem.normal_modes`), and compiles all of it to numeric code
+(Noether), the energy function and its rate of change (whether ``L`` depends explicitly on
+``t`` is decided after simplification), the Hamiltonian (:meth:`LagrangianSystem.hamiltonian`),
+Routh's reduction over cyclic coordinates (:meth:`LagrangianSystem.reduce`, for linearising
+about steady motions), the normal modes about an equilibrium
+(:meth:`LagrangianSystem.normal_modes`, numeric or in closed form), and compiles all of it to numeric code
 (common-subexpression elimination, a numeric linear solve of ``M qddot = F``; no
-symbolic inverse, no ``simplify``).
+symbolic inverse, no ``simplify``). Numeric tests on symbolic results (is the mass matrix
+singular, is ``dL/dt`` zero) are relative to the expressions' own scales
+(:mod:`mechanics._scales`), so that no answer depends on the units.
 
 State convention of the numeric system: ``y = (q_1, ..., q_n, qdot_1, ..., qdot_n)``.
 """
