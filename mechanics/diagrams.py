@@ -1462,3 +1462,94 @@ def _tint(color, amount):
 
     rgb = np.array(to_rgb(color))
     return tuple(rgb + (1 - rgb) * amount)
+
+
+# ============================================================================ a particle in a bowl
+def bowl_particle(*, r=0.8, phi=0.9, a=1.0, rim=1.25, camera=(np.radians(28.0), np.radians(-30.0))):
+    """A particle sliding inside the paraboloidal bowl ``z = r^2/(2a)``, in perspective.
+
+    The particle is drawn at ``(r cos(phi), r sin(phi), r^2/(2a))``: ``r`` is its distance from
+    the bowl's vertical axis ``z``, ``phi`` its azimuth about ``z`` measured from the ``x`` axis
+    (right-handed), the same cylindrical coordinates as the chapter "Your own system, step by
+    step". Its weight ``m g`` points down; the normal force ``N`` of the frictionless surface
+    points along the inward normal ``(-x/a, -y/a, 1)`` (up and towards the axis).
+
+    Parameters
+    ----------
+    r : float
+        Distance of the particle from the axis (m), ``0 < r < rim``.
+    phi : float
+        Azimuth of the particle (rad), from the ``x`` axis.
+    a : float
+        Length of the paraboloid (m), > 0: the surface is ``z = r^2/(2a)``, its curvature at the
+        bottom ``1/a``.
+    rim : float
+        Radius of the drawn rim of the bowl (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad), see :func:`mechanics.plotting.orthographic_view`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$z$``, ``$x$``, ``$r$``, ``$\\varphi$``, ``$m$``, ``$m\\mathbf{g}$``,
+        ``$\\mathbf{N}$`` and ``$z = r^2/2a$``. Gids: ``"particle"`` (a Circle at the projected
+        position), ``"weight"`` and ``"normal-force"`` (arrows starting at the particle),
+        ``"rim"`` (the rim circle), ``"phi-arc"``.
+
+    Raises
+    ------
+    ValueError
+        If ``a`` or ``rim`` is not positive, ``r`` is not in ``(0, rim)`` or ``phi`` is not finite
+        (the message names the argument).
+
+    Examples
+    --------
+    >>> fig = bowl_particle(r=0.8, phi=0.9)
+    >>> view, screen = fig.camera
+    >>> p = np.array([0.8 * np.cos(0.9), 0.8 * np.sin(0.9), 0.8**2 / 2]) @ screen
+    >>> bool(np.allclose([c.center for c in fig.findobj(Circle) if c.get_gid() == "particle"][0], p))
+    True
+    """
+    a = positive("a", a)
+    rim = positive("rim", rim)
+    r = finite("r", r)
+    if not 0.0 < r < rim:
+        raise ValueError(f"r must lie in (0, rim) = (0, {rim:g}) (inside the drawn bowl), got {r!r}")
+    phi = _angle("phi", phi)
+    s = _Sketch(size=(4.4, 4.0), camera=camera)
+    view = s.view
+    z = lambda rho: rho ** 2 / (2 * a)          # noqa: E731  the surface
+    # the bowl: its rim and the meridian on its silhouette
+    s.curve3(s.circle3((0, 0, z(rim)), (0, 0, 1), rim), lw=LW, gid="rim")
+    side = np.arctan2(view[1], view[0]) + np.pi / 2           # azimuth of the silhouette (normal to the view)
+    rho = np.linspace(-rim, rim, 121)
+    s.curve3(np.column_stack([rho * np.cos(side), rho * np.sin(side), z(rho)]), lw=LW, gid="profile")
+    o = np.zeros(3)
+    s.arrow3(o, (0, 0, 1.2 * z(rim) + 0.15 * rim), lw=1.0, head=9, gid="z-axis")
+    s.text(s.p((0, 0, 1.2 * z(rim) + 0.15 * rim)) + np.array([0.08 * rim, 0.0]), "$z$")
+    s.dashed3(o, (0.55 * rim, 0, 0), lw=0.8)
+    s.text3((0.64 * rim, 0, 0), "$x$", color=REF, size=FONT - 1)
+    # the particle, its circle of latitude, r and phi
+    P = np.array([r * np.cos(phi), r * np.sin(phi), z(r)])
+    c = np.array([0.0, 0.0, z(r)])
+    s.curve3(s.circle3(c, (0, 0, 1), r), color=REF, lw=0.7, ls=(0, (1, 2)), gid="latitude")
+    s.dashed3(c, c + np.array([0.5 * r, 0.0, 0.0]), lw=0.8)
+    s.line3(c, P, lw=0.9, color=ANGLE, gid="radius")
+    s.text(s.p(0.5 * (c + P)) + np.array([0.0, 0.07 * rim]), "$r$", color=ANGLE)
+    s.arc_about(c, (0, 0, 1), (1, 0, 0), phi, 0.32 * r, label=r"$\varphi$", gid="phi-arc", label_r=1.5)
+    s.mass(s.p(P), r=0.045 * rim, gid="particle")
+    s.text(s.p(P) + np.array([-0.1 * rim, -0.09 * rim]), "$m$")
+    # the forces on it: weight down, normal force along the inward normal of the surface
+    length = 0.45 * rim
+    s.arrow3(P, P + np.array([0, 0, -length]), color=FORCE, gid="weight")
+    s.text3(P + np.array([0, 0, -1.15 * length]), r"$m\mathbf{g}$", color=FORCE)
+    n = np.array([-P[0] / a, -P[1] / a, 1.0])
+    n /= np.linalg.norm(n)
+    s.arrow3(P, P + length * n, color=FORCE, gid="normal-force")
+    s.text3(P + 1.2 * length * n, r"$\mathbf{N}$", color=FORCE)
+    s.text(s.p(rim * np.array([np.cos(side), np.sin(side), 0]) + (0, 0, z(rim))) + np.array([-0.05 * rim, 0.0]),
+           "$z = r^2/2a$", size=FONT - 1, ha="right")
+    return s.finish()
+
+
+__all__ += ["bowl_particle"]

@@ -57,6 +57,7 @@ EXPECTED = {
                           r"$\Omega\sin\lambda$", "equator"},
     "poinsot_construction": {r"$\mathbf{L}$", r"$\boldsymbol{\omega}$", "$O$", r"$2T/|\mathbf{L}|$", "invariable plane",
                              "energy ellipsoid", "polhode"},
+    "bowl_particle": {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"},
 }
 
 
@@ -247,3 +248,39 @@ def test_chapter_map_layers_and_reduction():
 def test_bad_input_is_a_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+# -- the particle in a paraboloidal bowl (chapter "Your own system, step by step") ---------------------
+def test_bowl_particle_labels_and_geometry():
+    before = plt.get_fignums()
+    r, phi, a = 0.7, 1.1, 0.9
+    fig = diagrams.bowl_particle(r=r, phi=phi, a=a)
+    assert plt.get_fignums() == before
+    assert {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"} <= labels(fig)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for t in fig.findobj(matplotlib.text.Text):
+        if t.get_text():
+            bb = t.get_window_extent(renderer)
+            assert bb.x0 >= -1 and bb.y0 >= -1 and bb.x1 <= fig.bbox.width + 1 and bb.y1 <= fig.bbox.height + 1
+    _, screen = fig.camera
+    P = np.array([r * np.cos(phi), r * np.sin(phi), r**2 / (2 * a)])     # on the surface z = r^2/(2a)
+    assert np.allclose(centre(fig, "particle"), P @ screen)
+    # the weight points straight down, the normal force along the inward normal (-x/a, -y/a, 1)
+    start = P @ screen
+    down = arrow_end(fig, "weight") - start
+    assert np.allclose(down / np.linalg.norm(down), np.array([0, 0, -1.0]) @ screen / np.linalg.norm(screen[2]))
+    normal = np.array([-P[0] / a, -P[1] / a, 1.0])
+    drawn = arrow_end(fig, "normal-force") - start
+    expected = normal @ screen
+    assert abs(drawn[0] * expected[1] - drawn[1] * expected[0]) < 1e-9 and drawn @ expected > 0
+    # the normal is perpendicular to the surface's tangents at P (d/dr and d/dphi of the position)
+    tangents = np.array([[np.cos(phi), np.sin(phi), r / a], [-np.sin(phi), np.cos(phi), 0.0]])
+    assert np.allclose(tangents @ normal, 0.0)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"a": 0.0}, "a"), ({"r": 0.0}, "r"), ({"r": 2.0}, "r"),
+                                          ({"rim": -1.0}, "rim"), ({"phi": float("inf")}, "phi")])
+def test_bowl_particle_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        diagrams.bowl_particle(**kwargs)
