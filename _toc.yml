@@ -11,6 +11,7 @@ parts:
       - file: book/02_3_noether
       - file: book/02_3b_hamiltonian
       - file: book/02_3c_small_oscillations
+      - file: book/02_3d_your_own_system
   - caption: Rigid body motion
     numbered: true
     chapters:
