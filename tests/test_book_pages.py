@@ -36,9 +36,16 @@ def markdown(name):
     return "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
 
 
+# A cell that defines an explorer with the public Explorer class teaches how to build one (the how-to chapter
+# shows it on purpose): its figure code may be visible, its checks may not.
+TEACHES_AN_EXPLORER = re.compile(r"^def explore_\w+\(.*\bExplorer\(", re.M | re.S)
+
+
 @pytest.mark.parametrize("name", CHAPTERS)
 def test_no_visible_check_or_plotting_code(name):
-    shown = [c.source for c in visible_code_cells(name) if CHECK_OR_PLOT.search(c.source)]
+    shown = [c.source for c in visible_code_cells(name)
+             if (re.search(r"^\s*assert\b", c.source, re.M) if TEACHES_AN_EXPLORER.search(c.source)
+                 else CHECK_OR_PLOT.search(c.source))]
     assert not shown, f"{name}: visible cell with an assert or plotting code (tag it hide-input):\n{shown[0][:300]}"
 
 
