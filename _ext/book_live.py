@@ -625,12 +625,17 @@ def on_build_finished(app: Sphinx, exception) -> None:
 
 # --------------------------------------------------------------------------- the buttons
 def explorer_code(source: str) -> str | None:
-    """The code a live explorer section runs: the cell, after importing the explorers it calls."""
+    """The code a live explorer section runs: the cell, after importing the explorers it calls.
+
+    An explorer the cell defines itself (``def explore_x(...)`` and a call, as the how-to chapter's
+    own explorer built with ``Explorer``) is not imported: the cell runs as it is.
+    """
     calls = [m.group(1) for m in EXPLORER_CALL.finditer(EXPLORER_DEF.sub("", source))]
     if not calls:
         return None
     groups = re.findall(r"^\s*from\s+mechanics(?:\.widgets)?\s+import\s+(\([^)]*\)|[^\n]+)", source, re.MULTILINE)
     imported = {n for group in groups for n in re.split(r"[\s,()]+", group) if n}
+    imported |= set(re.findall(r"^\s*def\s+(explore_\w+)", source, re.MULTILINE))
     names = [n for n in dict.fromkeys(calls) if n not in imported]
     if not names:
         return source.strip()

@@ -195,3 +195,10 @@ def test_equations_of_other_chapters_and_doc_links_are_written_out():
     assert book_live.resolve_refs("({prf:ref}`thm-triangle`)", REFS, "book/03_2_double_pendulum") == \
         "([Theorem 8.1](02_5_inertia_tensor.ipynb))"
 
+
+
+def test_an_explorer_defined_in_its_cell_is_not_imported():
+    own = "import numpy as np\n\ndef explore_bowl(a=0.2):\n    return a\n\n\nexplorer = explore_bowl()\nexplorer"
+    assert book_live.explorer_code(own) == own.strip()      # runs as it is: the definition is in the cell
+    both = "def explore_bowl():\n    return 1\n\nexplore_bowl()\nexplore_noether()"
+    assert book_live.explorer_code(both).startswith("from mechanics.widgets import explore_noether\n")
