@@ -13,7 +13,7 @@ in their docstring. ``Trajectory.y`` has shape ``(n_state, N)`` like
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace as _replace
 from typing import Callable
 
 import numpy as np
@@ -27,16 +27,39 @@ from ._validation import finite, finite_array, positive
 _EPS = np.finfo(float).eps
 _GAUSS_LEGENDRE_NAMES = ("gauss-legendre", "gauss-legendre-6", "gl6")
 
-__all__ = ["Trajectory", "IntegrationError", "simulate", "gauss_legendre_tableau"]
+__all__ = ["Trajectory", "UnknownStateError", "IntegrationError", "simulate", "gauss_legendre_tableau"]
 
 
 class IntegrationError(RuntimeError):
     """Raised when the ODE solver fails; the message carries the solver's reason."""
 
 
+class UnknownStateError(KeyError, ValueError):
+    """A key that names no row of a :class:`Trajectory` (both a ``KeyError`` and a ``ValueError``).
+
+    The message lists the names the trajectory knows.
+    """
+
+    def __str__(self) -> str:  # KeyError would print the message quoted
+        return str(self.args[0]) if self.args else ""
+
+
+def _state_tuple(name, values, n_state):
+    """``values`` as a tuple of length ``n_state`` (ValueError naming ``name`` otherwise)."""
+    if isinstance(values, str):
+        raise ValueError(f"{name} must be a sequence of names, not the string {values!r}")
+    try:
+        out = tuple(values)
+    except TypeError:
+        raise ValueError(f"{name} must be a sequence, got {values!r}") from None
+    if len(out) != n_state:
+        raise ValueError(f"{name} must have one entry per state row ({n_state}), got {len(out)}")
+    return out
+
+
 @dataclass(frozen=True)
 class Trajectory:
-    """A sampled solution of an ODE.
+    """A sampled solution of an ODE, optionally with named state rows.
 
     Attributes
     ----------
@@ -48,6 +71,45 @@ class Trajectory:
         Number of right-hand-side evaluations the solver used.
     method : str
         Name of the integrator.
+    info : dict
+        What the integrator reports (``info["compiled"]``: whether the compiled path ran;
+        event times; what a system adds).
+    names : tuple of str or None
+        One name per state row, e.g. ``("theta1", "theta2", "theta1_dot", "theta2_dot")``; filled
+        by the ``simulate`` of every system of the package (each system's docstring lists them),
+        ``None`` for a trajectory of a bare right-hand side.
+    coordinates : tuple of str or None
+        For Lagrangian-type states ``y = (q_1..q_n, q'_1..q'_n)``: the names of the
+        generalised coordinates ``q_i``. Then :attr:`q` and :attr:`qdot` are the two halves of
+        ``y`` and ``names`` defaults to the coordinates followed by ``<name>_dot``. ``None`` for
+        other states (a Hamiltonian system's ``(q, p)``, a rigid body's angular velocity and
+        quaternion).
+    symbols : tuple or None
+        One sympy object per row, when known: ``q_i(t)`` and ``q_i(t).diff(t)`` for a
+        :class:`~mechanics.NumericLagrangianSystem`, the canonical symbols for a
+        :class:`~mechanics.NumericHamiltonianSystem`. ``tr[key]`` accepts them, and
+        :meth:`NumericLagrangianSystem.evaluate <mechanics.NumericLagrangianSystem.evaluate>`
+        uses them to refuse a trajectory of another system.
+
+    Notes
+    -----
+    ``tr[key]`` returns the ``(N,)`` samples of one row, with ``key`` a name (``tr["theta"]``,
+    ``tr["theta_dot"]``) or a symbol (``tr[theta]`` for the sympy function ``theta(t)``,
+    ``tr[theta.diff(t)]`` for its velocity); a key that names no row raises
+    :class:`UnknownStateError` (a ``KeyError`` and a ``ValueError``) listing the known names.
+    The trajectory is immutable (a frozen dataclass); :meth:`named` returns a copy with names.
+    ``numpy.asarray(tr)`` is ``tr.y``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tr = Trajectory(t=[0.0, 1.0], y=[[0.1, 0.2], [3.0, 4.0]], coordinates=("x",))
+    >>> tr.names
+    ('x', 'x_dot')
+    >>> tr["x_dot"], tr.q.shape
+    (array([3., 4.]), (1, 2))
+    >>> Trajectory(t=[0.0], y=[[1.0]]).names is None
+    True
     """
 
     t: np.ndarray
@@ -55,6 +117,9 @@ class Trajectory:
     nfev: int = 0
     method: str = ""
     info: dict = field(default_factory=dict, repr=False, compare=False)
+    names: tuple | None = field(default=None, repr=False, compare=False)
+    coordinates: tuple | None = field(default=None, repr=False, compare=False)
+    symbols: tuple | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         t = np.asarray(self.t, dtype=float)
@@ -63,6 +128,40 @@ class Trajectory:
             raise ValueError(f"y must have shape (n_state, {t.shape[0]}), got {y.shape}")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "y", y)
+        n_state = y.shape[0]
+        coords, names, symbols = self.coordinates, self.names, self.symbols
+        if coords is not None:
+            if isinstance(coords, str):
+                coords = (coords,)
+            coords = tuple(coords)
+            if not all(isinstance(c, str) and c for c in coords):
+                raise ValueError(f"coordinates must be non-empty names (str), got {coords!r}")
+            if 2 * len(coords) != n_state:
+                raise ValueError(f"coordinates name {len(coords)} coordinates, but a state (q, q') of "
+                                 f"{n_state} rows has {n_state / 2:g}")
+            if names is None:
+                names = coords + tuple(f"{c}_dot" for c in coords)
+        if names is not None:
+            names = _state_tuple("names", names, n_state)
+            if not all(isinstance(s, str) and s for s in names):
+                raise ValueError(f"names must be non-empty strings, got {names!r}")
+            if len(set(names)) != len(names):
+                raise ValueError(f"names must be distinct, got {names!r}")
+            if coords is not None and names[:len(coords)] != coords:
+                raise ValueError(f"names {names!r} must begin with the coordinates {coords!r}")
+        keys = {}
+        if symbols is not None:
+            symbols = _state_tuple("symbols", symbols, n_state)
+            for i, s in enumerate(symbols):
+                if s is not None:
+                    keys.setdefault(s, i)
+                    keys.setdefault(("str", str(s)), i)
+        if names is not None:
+            keys.update({name: i for i, name in enumerate(names)})
+        object.__setattr__(self, "coordinates", coords)
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "symbols", symbols)
+        object.__setattr__(self, "_keys", keys)
 
     @property
     def n_state(self) -> int:
@@ -75,6 +174,104 @@ class Trajectory:
     def __repr__(self) -> str:
         return (f"Trajectory(n_state={self.n_state}, samples={len(self)}, "
                 f"t=[{self.t[0]:.6g}, {self.t[-1]:.6g}], method={self.method!r})")
+
+    def _known(self) -> str:
+        if self.names is None:
+            return ("this Trajectory has no state names (it comes from a bare right-hand side); "
+                    "index tr.y by row, or give names (Trajectory.named)")
+        return "known names: " + ", ".join(self.names)
+
+    def row(self, key) -> int:
+        """The row of ``y`` that ``key`` (a name or a symbol, as for ``tr[key]``) names.
+
+        Raises
+        ------
+        UnknownStateError
+            If ``key`` names no row (the message lists the known names).
+        """
+        keys = self._keys
+        try:
+            i = keys.get(key)
+            if i is None and not isinstance(key, str):
+                i = keys.get(("str", str(key)))  # the same function of a time symbol with other assumptions
+        except TypeError:  # unhashable key
+            i = None
+        if i is None:
+            raise UnknownStateError(f"{key!r} is not a state of this trajectory; {self._known()}")
+        return i
+
+    def __getitem__(self, key) -> np.ndarray:
+        """The ``(N,)`` samples of the row named ``key`` (a name or a sympy coordinate/velocity)."""
+        return self.y[self.row(key)]
+
+    def __contains__(self, key) -> bool:
+        try:
+            self.row(key)
+        except UnknownStateError:
+            return False
+        return True
+
+    def __iter__(self):
+        raise TypeError("a Trajectory is not iterable: use tr.t, tr.y, or tr[name] for one state row")
+
+    def __array__(self, dtype=None, copy=None):
+        """``numpy.asarray(tr)`` is the states ``tr.y`` (so functions of states accept a trajectory)."""
+        y = self.y if dtype is None else self.y.astype(dtype, copy=False)
+        return y.copy() if copy else y
+
+    def _lagrangian(self, what):
+        if self.coordinates is None:
+            state = f"its state is ({', '.join(self.names)})" if self.names is not None else "its state is unnamed"
+            raise ValueError(f"Trajectory.{what} applies to Lagrangian-type states y = (q, q'); this "
+                             f"trajectory records no coordinates ({state})")
+        return len(self.coordinates)
+
+    @property
+    def q(self) -> np.ndarray:
+        """The coordinates ``q_1..q_n`` at every sample, shape ``(n, N)`` (Lagrangian-type states only).
+
+        Raises
+        ------
+        ValueError
+            If the trajectory records no :attr:`coordinates` (its state is not ``(q, q')``).
+        """
+        return self.y[:self._lagrangian("q")]
+
+    @property
+    def qdot(self) -> np.ndarray:
+        """The velocities ``q'_1..q'_n`` at every sample, shape ``(n, N)`` (Lagrangian-type states only).
+
+        Raises
+        ------
+        ValueError
+            If the trajectory records no :attr:`coordinates` (its state is not ``(q, q')``).
+        """
+        n = self._lagrangian("qdot")
+        return self.y[n:2 * n]
+
+    def named(self, names=None, coordinates=None, symbols=None) -> "Trajectory":
+        """A copy with state names (see the attributes); the samples are shared, not copied.
+
+        Examples
+        --------
+        >>> tr = Trajectory(t=[0.0, 1.0], y=[[1.0, 0.5], [0.0, -1.0]]).named(coordinates=["x"])
+        >>> tr.names, float(tr["x"][1])
+        (('x', 'x_dot'), 0.5)
+        """
+        return _replace(self, names=names, coordinates=coordinates, symbols=symbols)
+
+
+def _named(rhs, traj: Trajectory) -> Trajectory:
+    """``traj`` with the state names ``rhs.state_names`` (a dict of :meth:`Trajectory.named`'s
+    arguments) that a system's right-hand side may carry, when they fit its state."""
+    layout = getattr(rhs, "state_names", None)
+    if not layout or traj.names is not None:
+        return traj
+    names = layout.get("names") or ()
+    coords = layout.get("coordinates") or ()
+    if len(names) != traj.n_state and 2 * len(coords) != traj.n_state:
+        return traj
+    return traj.named(**layout)
 
 
 def _check_span(t_span, t_eval):
@@ -189,12 +386,13 @@ def simulate(
     if isinstance(method, str) and method.lower().replace("_", "-") in _GAUSS_LEGENDRE_NAMES:
         if events is not None:
             raise ValueError("events are not supported by method='gauss-legendre'")
-        return _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step)
+        return _named(rhs, _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step))
     if step is not None:
         raise ValueError("step applies only to the fixed-step method 'gauss-legendre'")
     fast = _compiled_rhs(rhs, for_simulate=True) if method == "DOP853" else None
     try:
-        return _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step, events, fast)
+        return _named(rhs, _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step,
+                                                     events, fast))
     finally:
         start = getattr(rhs, "start_background_build", None)
         if fast is None and start is not None and method == "DOP853":

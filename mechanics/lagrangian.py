@@ -475,7 +475,22 @@ class LagrangianSystem:
 
     @cached_property
     def momenta(self) -> dict:
-        """Dict ``q -> dL/dq'`` for every coordinate (the generalised momenta)."""
+        """Dict ``q -> dL/dq'`` for every coordinate (the generalised momenta).
+
+        Their numeric values along a run: ``num.evaluate(system.momenta[phi], trajectory)`` with
+        ``num = system.to_numeric(values)`` (:meth:`NumericLagrangianSystem.evaluate`), or all of
+        them at once, shape ``(n, N)``, with :meth:`NumericLagrangianSystem.momenta`.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> t, m = sp.symbols("t m", positive=True); x = sp.Function("x")(t)
+        >>> system = LagrangianSystem(m * x.diff(t)**2 / 2, [x], t)
+        >>> system.momenta
+        {x(t): m*Derivative(x(t), t)}
+        >>> float(system.to_numeric({m: 2.0}).evaluate(system.momenta[x], 0.0, [0.0, 1.5]))
+        3.0
+        """
         return {q: sp.diff(self.L, q.diff(self.t)) for q in self.coordinates}
 
     @cached_property
@@ -723,31 +738,93 @@ class NumericLagrangianSystem:
 
         A callable (plain reference implementation, :meth:`accelerations`) that also
         carries compiled code (:class:`mechanics._compiled.CompiledRHS`, built on first
-        use): :func:`mechanics.integrate.simulate` then runs a compiled integrator.
+        use): :func:`mechanics.integrate.simulate` then runs a compiled integrator, and names
+        the rows of the :class:`~mechanics.Trajectory` it returns after the coordinates.
         """
-        return self._rhs
+        rhs = self._rhs
+        if getattr(rhs, "state_names", None) is None:
+            rhs.state_names = self._state_names
+        return rhs
 
     def energy(self, y) -> np.ndarray:
-        """Energy function ``h(q, q')`` at one state ``(2n,)`` or many ``(2n, N)``.
+        """Energy function ``h(q, q')`` at one state ``(2n,)``, many ``(2n, N)``, or a Trajectory.
+
+        Parameters
+        ----------
+        y : array_like or Trajectory
+            A state ``(q_1..q_n, q'_1..q'_n)`` of shape ``(2n,)``, states ``(2n, N)``, or a
+            :class:`~mechanics.Trajectory` of this system.
+
+        Returns
+        -------
+        float or ndarray
+            ``h = sum q' dL/dq' - L`` in J (a float for one state, shape ``(N,)`` otherwise).
 
         Raises
         ------
         ValueError
-            If the Lagrangian depends explicitly on time (no conserved energy function).
+            If the Lagrangian depends explicitly on time (no conserved energy function), ``y``
+            has the wrong shape, or the Trajectory belongs to another system.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, k = sp.symbols("t m k", positive=True); x = sp.Function("x")(t)
+        >>> num = LagrangianSystem(m * x.diff(t)**2 / 2 - k * x**2 / 2, [x], t).to_numeric({m: 2.0, k: 8.0})
+        >>> num.energy([1.0, 0.0])
+        4.0
+        >>> tr = num.simulate([1.0, 0.0], (0.0, 1.0), t_eval=[0.0, 0.5, 1.0])
+        >>> [round(float(e), 6) for e in num.energy(tr)]
+        [4.0, 4.0, 4.0]
         """
         h = self._code.h
         if h is None:
             raise ValueError("the Lagrangian depends explicitly on t: no energy function is conserved")
+        if isinstance(y, Trajectory):
+            y = self._check_trajectory(y, "y").y
         y = self._states(y)
         n = self.n
         val = h(y[:n], y[n:], tuple(self._params))
         return np.broadcast_to(np.asarray(val, dtype=float), y.shape[1:]).copy() if y.ndim > 1 else float(val)
+
+    # -- evaluation along trajectories ----------------------------------------------------------
+    @cached_property
+    def _state_names(self) -> dict:
+        """The names of the state rows (keyword arguments of :meth:`Trajectory.named`)."""
+        system = self.system
+        names = tuple(str(q.func) for q in system.coordinates)
+        if len(set(names)) < len(names):  # same name, other assumptions
+            names = tuple(str(q) for q in system.coordinates)
+        return {"coordinates": names, "symbols": tuple(system.coordinates) + tuple(system.velocities)}
+
+    def _check_trajectory(self, traj: Trajectory, name: str = "trajectory") -> Trajectory:
+        """``traj`` if it can be a trajectory of this system, else ValueError saying why."""
+        n = self.n
+        mine = self._state_names
+        ours = ", ".join(mine["coordinates"])
+        if traj.n_state != 2 * n:
+            raise ValueError(f"{name} has states of {traj.n_state} rows, but this system's state "
+                             f"(q, q') with q = ({ours}) has {2 * n}: it is a trajectory of another system")
+        if traj.symbols is not None:
+            same = tuple(traj.symbols) == mine["symbols"]
+        elif traj.coordinates is not None:
+            same = tuple(traj.coordinates) == mine["coordinates"]
+        else:
+            same = traj.names is None or tuple(traj.names) == mine["coordinates"] + tuple(
+                f"{c}_dot" for c in mine["coordinates"])
+        if not same:
+            theirs = ", ".join(traj.names) if traj.names is not None else "?"
+            raise ValueError(f"{name} is a trajectory of another system: its state is ({theirs}), this "
+                             f"system's coordinates are ({ours})")
+        return traj
 
     def _columns(self, trajectory_or_t, y=None):
         if y is None:
             traj = trajectory_or_t
             if not isinstance(traj, Trajectory):
                 raise ValueError("pass a Trajectory, or times t and states y of shape (2n, N)")
+            self._check_trajectory(traj)
             t, y = traj.t, traj.y
         else:
             y = self._states(y)
@@ -756,6 +833,110 @@ class NumericLagrangianSystem:
                 return np.atleast_1d(t).astype(float), y[:, None], True
         t = np.broadcast_to(np.asarray(t, dtype=float), y.shape[1:])
         return t, y, False
+
+    def evaluate(self, expr, trajectory_or_t, y=None):
+        """The samples of a sympy expression along a trajectory (or at given times and states).
+
+        Parameters
+        ----------
+        expr : sympy expression, or a Matrix, list, tuple or dict of them
+            Any expression in ``t``, the coordinates ``q_i(t)`` (the sympy functions of the
+            :class:`LagrangianSystem`), their velocities ``q_i(t).diff(t)`` and the parameters
+            (which take this system's values): a momentum (``system.momenta[phi]``), a force, a
+            height. Accelerations ``q_i(t).diff(t, 2)`` are allowed: they are replaced by the
+            accelerations of the equations of motion at each state (a numeric solve, without the
+            constraint stabilisation), as are the multipliers ``lambda_k(t)`` of a constrained
+            system. A symbol or function of ``t`` that matches by name (a ``Symbol("m")`` for the
+            system's ``Symbol("m", positive=True)``, another ``Symbol("t")``) is taken as it.
+        trajectory_or_t : Trajectory or array_like
+            A :class:`~mechanics.Trajectory` of this system, or times ``t`` (s) with ``y``.
+        y : array_like, optional
+            States ``(2n,)`` or ``(2n, N)`` at the times ``trajectory_or_t`` (broadcast).
+
+        Returns
+        -------
+        float or ndarray
+            Shape ``(N,)`` (a constant expression is broadcast), a float for one state ``(2n,)``;
+            a Matrix of shape ``(r, c)`` gives ``(r, c, N)``, a list of ``k`` expressions
+            ``(k, N)``, a dict a dict of the same keys.
+
+        Raises
+        ------
+        ValueError
+            If the Trajectory belongs to another system (other coordinates or state size), the
+            states have the wrong shape, ``expr`` is not a sympy expression, or it contains symbols
+            that are not parameters or functions of ``t`` that are not coordinates (they are named),
+            or third or higher time derivatives of a coordinate.
+
+        Notes
+        -----
+        Each distinct expression is compiled once (``lambdify`` with common subexpressions, for
+        all parameter sets of the same :class:`LagrangianSystem`) and evaluated on all samples
+        at once; only accelerations and multipliers need one numeric solve per sample.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m, l, g = sp.symbols("t m l g", positive=True)
+        >>> theta = sp.Function("theta")(t)
+        >>> L = m * l**2 * theta.diff(t)**2 / 2 + m * g * l * sp.cos(theta)
+        >>> system = LagrangianSystem(L, [theta], t)
+        >>> num = system.to_numeric({m: 2.0, l: 0.5, g: 9.81})
+        >>> tr = num.simulate([0.0, 1.0], (0.0, 1.0), t_eval=[0.0, 1.0])
+        >>> p = num.evaluate(system.momenta[theta], tr)        # m l^2 theta'
+        >>> bool(np.allclose(p, 0.5 * tr["theta_dot"]))
+        True
+        >>> float(num.evaluate(-l * sp.cos(theta), 0.0, [0.0, 1.0]))   # height of the bob
+        -0.5
+        >>> num.evaluate(sp.Matrix([[m, l]]), tr).shape
+        (1, 2, 2)
+        """
+        t, Y, single = self._columns(trajectory_or_t, y)
+        flat, rebuild = _expression_structure(expr)
+        f, uses_solve = _evaluator(self, flat)
+        n, N = self.n, Y.shape[1]
+        if uses_solve:
+            sol = np.array([self._solve(t[k], Y[:, k], exact=True) for k in range(N)], dtype=float)
+            sol = sol.reshape(N, n + self.m).T
+            acc, lam = list(sol[:n]), list(sol[n:])
+        else:
+            acc, lam = [0.0] * n, [0.0] * self.m
+        kvals = list(map(float, self._params[:len(self._code.params)]))
+        with np.errstate(all="ignore"):
+            vals = f(t, list(Y[:n]), list(Y[n:]), acc, lam, kvals)
+        out = [np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in vals]
+        return rebuild([float(v[0]) if single else v.copy() for v in out], single)
+
+    def momenta(self, trajectory_or_t, y=None) -> np.ndarray:
+        """The generalised momenta ``p_i = dL/dq'_i`` (:attr:`LagrangianSystem.momenta`) at every sample.
+
+        Parameters
+        ----------
+        trajectory_or_t, y
+            As in :meth:`evaluate`: a Trajectory of this system, or times and states.
+
+        Returns
+        -------
+        ndarray
+            Shape ``(n, N)`` in the order of the coordinates (``(n,)`` for one state).
+
+        Raises
+        ------
+        ValueError
+            As :meth:`evaluate` (a trajectory of another system, states of the wrong shape).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m = sp.symbols("t m", positive=True); x = sp.Function("x")(t)
+        >>> num = LagrangianSystem(m * x.diff(t)**2 / 2, [x], t).to_numeric({m: 3.0})
+        >>> num.momenta(0.0, [0.0, 2.0])
+        array([6.])
+        """
+        system = self.system
+        return self.evaluate([system.momenta[q] for q in system.coordinates], trajectory_or_t, y)
 
     def multiplier_values(self, trajectory, y=None) -> np.ndarray:
         """The Lagrange multipliers ``lambda_k`` at every sample, shape ``(m, N)``.
@@ -864,7 +1045,7 @@ class NumericLagrangianSystem:
             y = self._project(traj.t, traj.y)
             traj = Trajectory(t=traj.t, y=y, nfev=traj.nfev, method=traj.method,
                               info={**traj.info, "projected": True})
-        return traj
+        return traj.named(**self._state_names)
 
     def _evaluate(self, f, *args) -> np.ndarray:
         """Evaluate a lambdified matrix at many samples: array of shape (rows, cols, N)."""
@@ -900,6 +1081,106 @@ class NumericLagrangianSystem:
     def __repr__(self) -> str:
         extra = f", constraints={self.m}" if self.m else ""
         return f"NumericLagrangianSystem(n={self.n}{extra}, parameters={self.parameter_values})"
+
+
+# -- evaluation of expressions along trajectories ----------------------------------------------
+def _expression_structure(expr):
+    """``(flat, rebuild)``: the scalar sympy expressions of ``expr`` (an expression, Matrix, list,
+    tuple or dict) and ``rebuild(values, single)`` putting their samples back in that shape."""
+    if isinstance(expr, Mapping):
+        keys = list(expr)
+        flat, parts = [], []
+        for k in keys:
+            f, r = _expression_structure(expr[k])
+            parts.append((len(flat), len(f), r))
+            flat += f
+        return flat, lambda vals, single: {k: r(vals[i:i + c], single) for k, (i, c, r) in zip(keys, parts)}
+    if isinstance(expr, sp.MatrixBase):
+        shape, items = expr.shape, list(expr)
+    elif isinstance(expr, (list, tuple)):
+        try:
+            arr = np.array([e.tolist() if isinstance(e, sp.MatrixBase) else e for e in expr], dtype=object)
+        except ValueError:
+            raise ValueError("expr: a list of expressions must be rectangular (one shape for all "
+                             "entries)") from None
+        shape, items = arr.shape, list(arr.ravel())
+    else:
+        shape, items = (), [expr]
+    flat = []
+    for e in items:
+        try:
+            e = sp.sympify(e)
+        except (sp.SympifyError, TypeError):
+            raise ValueError(f"expr must be a sympy expression (or a Matrix, list or dict of them), "
+                             f"got {e!r}") from None
+        if not isinstance(e, sp.Expr):
+            raise ValueError(f"expr must be a sympy expression (or a Matrix, list or dict of them), got {e!r}")
+        flat.append(e)
+
+    def rebuild(vals, single):
+        if shape == ():
+            return vals[0]
+        arr = np.array(vals, dtype=float)
+        return arr.reshape(shape + arr.shape[1:])
+
+    return flat, rebuild
+
+
+_EVALUATORS = weakref.WeakKeyDictionary()
+
+
+def _evaluator(num: "NumericLagrangianSystem", flat: list):
+    """``(f, uses_solve)`` for the expressions ``flat``: ``f(t, q, u, a, lam, k)`` (numpy, cached
+    per :class:`LagrangianSystem` and expressions) and whether accelerations or multipliers occur."""
+    system, code = num.system, num._code
+    cache = _EVALUATORS.setdefault(system, {})
+    key = tuple(flat)
+    hit = cache.get(key)
+    if hit is not None:
+        return hit
+    t, n, m = system.t, num.n, num.m
+    coords = system.coordinates
+    params = list(code.params)
+    a_sym = list(sp.symbols(f"_a0:{n}", real=True))
+    lam_sym = list(sp.symbols(f"_lam0:{m}", real=True)) if m else []
+    k_sym = [sp.Symbol(f"_k{i}") for i in range(len(params))]
+    by_name = {}
+    for p in params:
+        by_name.setdefault(p.name, []).append(p)
+    out = []
+    for e in flat:
+        rename = {}
+        for s in e.free_symbols:
+            if s in params or s == t or not isinstance(s, sp.Symbol):
+                continue
+            if s.name == t.name:
+                rename[s] = t
+            elif len(by_name.get(s.name, [])) == 1:
+                rename[s] = by_name[s.name][0]
+        if rename:
+            e = e.xreplace(rename)
+        for d in e.atoms(sp.Derivative):
+            if d.expr in coords and set(d.variables) == {t} and d.derivative_count > 2:
+                raise ValueError(f"expr contains {d}: third and higher time derivatives of the coordinates "
+                                 "are not determined by the state (q, q')")
+        e = e.xreplace({q.diff(t, 2): a for q, a in zip(coords, a_sym)})
+        e = system._to_symbols(e).xreplace(dict(zip(system.multipliers, lam_sym)))
+        funcs = sorted((str(f) for f in e.atoms(AppliedUndef)), key=str)
+        derivs = sorted((str(system._from_symbols(d)) for d in e.atoms(sp.Derivative)), key=str)
+        if funcs or derivs:
+            raise ValueError(f"expr contains {', '.join(derivs + funcs)}, which are not among the coordinates "
+                             f"{[str(q) for q in coords]}, their velocities and accelerations"
+                             + (f" or the multipliers {[str(x) for x in system.multipliers]}" if m else ""))
+        extra = e.free_symbols - {t} - set(system._q) - set(system._u) - set(a_sym) - set(lam_sym) - set(params)
+        if extra:
+            raise ValueError(f"expr contains the symbols {sorted(map(str, extra))}, which are not parameters of "
+                             f"the system (its parameters are {sorted(map(str, params))}); substitute values "
+                             "for them first")
+        out.append(e.xreplace(dict(zip(params, k_sym))))
+    uses_solve = any(e.has(*a_sym, *lam_sym) for e in out) if (a_sym or lam_sym) else False
+    f = sp.lambdify((t, list(system._q), list(system._u), a_sym, lam_sym, k_sym), out, modules="numpy", cse=True)
+    cache[key] = (f, uses_solve)
+    return f, uses_solve
 
 
 # -- numeric code shared by all parameter sets of a system ------------------------------------
