@@ -198,11 +198,79 @@ class NumericHamiltonianSystem:
 
     @property
     def rhs(self) -> CompiledRHS:
-        """``rhs(t, y) -> (dH/dp, -dH/dq)`` for ``y = (q, p)`` (carries compiled code)."""
-        return self._rhs
+        """``rhs(t, y) -> (dH/dp, -dH/dq)`` for ``y = (q, p)`` (carries compiled code; a
+        :func:`mechanics.simulate` of it names the trajectory's rows after ``q`` and ``p``)."""
+        rhs = self._rhs
+        if getattr(rhs, "state_names", None) is None:
+            rhs.state_names = self._state_names
+        return rhs
+
+    @cached_property
+    def _state_names(self) -> dict:
+        system = self.system
+        symbols = tuple(system.coordinates) + tuple(system.momenta)
+        return {"names": tuple(str(s) for s in symbols), "symbols": symbols}
+
+    def _columns(self, trajectory_or_t, y, name="trajectory"):
+        """``(t, Y, single)``: times ``(N,)`` and states ``(2n, N)`` from a Trajectory or ``(t, y)``."""
+        n = self.n
+        if y is None:
+            traj = trajectory_or_t
+            if not isinstance(traj, Trajectory):
+                raise ValueError(f"pass a Trajectory, or times t and states y of shape ({2 * n}, N)")
+            mine = self._state_names
+            same = traj.n_state == 2 * n and (
+                tuple(traj.symbols) == mine["symbols"] if traj.symbols is not None
+                else traj.names is None or tuple(traj.names) == mine["names"])
+            if not same:
+                theirs = ", ".join(traj.names) if traj.names is not None else f"{traj.n_state} unnamed rows"
+                raise ValueError(f"{name} is a trajectory of another system: its state is ({theirs}), this "
+                                 f"system's is ({', '.join(mine['names'])})")
+            return traj.t, traj.y, False
+        Y = np.asarray(y, dtype=float)
+        if Y.ndim == 0 or Y.ndim > 2 or Y.shape[0] != 2 * n:
+            raise ValueError(f"y must have shape ({2 * n},) or ({2 * n}, N) = (q_1..q_n, p_1..p_n), got {Y.shape}")
+        single = Y.ndim == 1
+        Y = Y[:, None] if single else Y
+        t = np.broadcast_to(np.asarray(trajectory_or_t, dtype=float), Y.shape[1:])
+        return t, Y, single
 
     def energy(self, y, t: float = 0.0):
-        """``H`` at one state ``(2n,)`` or many ``(2n, N)`` (at time ``t``)."""
+        """``H`` at one state ``(2n,)``, many ``(2n, N)`` (at time ``t``), or along a Trajectory.
+
+        Parameters
+        ----------
+        y : array_like or Trajectory
+            States ``(q_1..q_n, p_1..p_n)``, or a :class:`~mechanics.Trajectory` of this system
+            (then its own times are used and ``t`` is ignored).
+        t : float or array_like, default 0
+            Time(s) in s, for a Hamiltonian that depends on time.
+
+        Returns
+        -------
+        float or ndarray
+            ``H`` in J (a float for one state, shape ``(N,)`` otherwise).
+
+        Raises
+        ------
+        ValueError
+            If ``y`` has the wrong shape or the Trajectory belongs to another system.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> q, p, k = sp.symbols("q p k")
+        >>> osc = HamiltonianSystem(p**2 / 2 + k * q**2 / 2, [q], [p]).to_numeric({k: 4.0})
+        >>> osc.energy([1.0, 0.0])
+        2.0
+        >>> tr = osc.simulate([1.0, 0.0], (0.0, 1.0), t_eval=[0.0, 1.0])
+        >>> [round(float(e), 6) for e in osc.energy(tr)]
+        [2.0, 2.0]
+        """
+        if isinstance(y, Trajectory):
+            tt, Y, _ = self._columns(y, None, "y")
+            val = self._code.h(tt, Y[:self.n], Y[self.n:], tuple(self._params))
+            return np.broadcast_to(np.asarray(val, dtype=float), tt.shape).copy()
         y = np.asarray(y, dtype=float)
         n = self.n
         if y.ndim == 0 or y.ndim > 2 or y.shape[0] != 2 * n:
@@ -210,15 +278,107 @@ class NumericHamiltonianSystem:
         val = self._code.h(t, y[:n], y[n:], tuple(self._params))
         return np.broadcast_to(np.asarray(val, dtype=float), y.shape[1:]).copy() if y.ndim > 1 else float(val)
 
+    def evaluate(self, expr, trajectory_or_t, y=None):
+        """The samples of a sympy expression in ``t``, the canonical variables and the parameters.
+
+        Parameters
+        ----------
+        expr : sympy expression, or a Matrix, list, tuple or dict of them
+            In ``t``, the coordinates and momenta (the plain symbols of the
+            :class:`HamiltonianSystem`) and its parameters (which take this system's values).
+            A symbol that matches a parameter or ``t`` by name is taken as it.
+        trajectory_or_t : Trajectory or array_like
+            A :class:`~mechanics.Trajectory` of this system, or times ``t`` (s) with ``y``.
+        y : array_like, optional
+            States ``(q, p)`` of shape ``(2n,)`` or ``(2n, N)``.
+
+        Returns
+        -------
+        float or ndarray
+            Shape ``(N,)`` (constants broadcast; a float for one state); a Matrix gives
+            ``(r, c, N)``, a list ``(k, N)``, a dict a dict.
+
+        Raises
+        ------
+        ValueError
+            For a Trajectory of another system, states of the wrong shape, or symbols in ``expr``
+            that are not ``t``, canonical variables or parameters (they are named).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> q, p, k = sp.symbols("q p k")
+        >>> osc = HamiltonianSystem(p**2 / 2 + k * q**2 / 2, [q], [p]).to_numeric({k: 4.0})
+        >>> float(osc.evaluate(k * q, 0.0, [0.5, 0.0]))      # the spring force's size
+        2.0
+        """
+        from .lagrangian import _expression_structure
+        t, Y, single = self._columns(trajectory_or_t, y)
+        flat, rebuild = _expression_structure(expr)
+        f = _hamiltonian_evaluator(self.system, self._code, flat)
+        n = self.n
+        with np.errstate(all="ignore"):
+            vals = f(t, list(Y[:n]), list(Y[n:]), list(map(float, self._params)))
+        out = [np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in vals]
+        return rebuild([float(v[0]) if single else v.copy() for v in out], single)
+
     def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
-        """Integrate Hamilton's equations from ``y0 = (q, p)`` with :func:`mechanics.simulate`."""
+        """Integrate Hamilton's equations from ``y0 = (q, p)`` with :func:`mechanics.simulate`.
+
+        Returns
+        -------
+        Trajectory
+            ``y`` of shape ``(2n, N)``, its rows named after the coordinates and momenta
+            (``tr["theta"]``, ``tr["p_theta"]``).
+
+        Raises
+        ------
+        ValueError
+            If ``y0`` does not have shape ``(2n,)`` (and as :func:`mechanics.simulate`).
+        """
         y0 = np.asarray(y0, dtype=float)
         if y0.shape != (2 * self.n,):
             raise ValueError(f"y0 must have shape ({2 * self.n},) = (q_1..q_n, p_1..p_n), got {y0.shape}")
-        return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
+        return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options).named(**self._state_names)
 
     def __repr__(self) -> str:
         return f"NumericHamiltonianSystem(n={self.n}, parameters={self.parameter_values})"
+
+
+_EVALUATORS = weakref.WeakKeyDictionary()
+
+
+def _hamiltonian_evaluator(system: HamiltonianSystem, code, flat: list):
+    """``f(t, q, p, k)`` (numpy) of the expressions ``flat``, cached per system and expressions."""
+    cache = _EVALUATORS.setdefault(system, {})
+    key = tuple(flat)
+    f = cache.get(key)
+    if f is not None:
+        return f
+    t, params = system.t, list(code.params)
+    canonical = set(system.coordinates) | set(system.momenta)
+    by_name = {}
+    for s in params + [t] + list(canonical):
+        by_name.setdefault(s.name, []).append(s)
+    out = []
+    for e in flat:
+        rename = {s: by_name[s.name][0] for s in e.free_symbols
+                  if s not in canonical and s not in params and s != t and isinstance(s, sp.Symbol)
+                  and len(by_name.get(s.name, [])) == 1}
+        e = e.xreplace(rename) if rename else e
+        if e.atoms(sp.core.function.AppliedUndef) or e.atoms(sp.Derivative):
+            bad = sorted(map(str, e.atoms(sp.core.function.AppliedUndef) | e.atoms(sp.Derivative)))
+            raise ValueError(f"expr contains {', '.join(bad)}: a Hamiltonian system's expressions are in the "
+                             f"plain symbols {sorted(map(str, canonical))} (no functions of t)")
+        extra = e.free_symbols - canonical - set(params) - {t}
+        if extra:
+            raise ValueError(f"expr contains the symbols {sorted(map(str, extra))}, which are neither t, the "
+                             f"canonical variables {sorted(map(str, canonical))} nor parameters "
+                             f"{sorted(map(str, params))}")
+        out.append(e.xreplace(dict(zip(params, code._k))))
+    f = sp.lambdify((t, system.coordinates, system.momenta, code._k), out, modules="numpy", cse=True)
+    cache[key] = f
+    return f
 
 
 _CODE = weakref.WeakKeyDictionary()

@@ -25,7 +25,7 @@ import numpy as np
 import sympy as sp
 
 from ._validation import finite_array, positive
-from .integrate import Trajectory, simulate as _simulate
+from .integrate import Trajectory, simulate as _simulate, states_of as _states_of
 from ._compiled import CompiledRHS, compile_rhs, function_source
 from .lagrangian import LagrangianSystem
 
@@ -114,6 +114,28 @@ def _states(y, n_state: int, name: str = "y") -> np.ndarray:
     return arr
 
 
+def _numeric_accelerations(numeric, t, y, n_state: int) -> np.ndarray:
+    """``q''`` of a :class:`NumericLagrangianSystem` for one state ``(n_state,)`` or many ``(n_state, N)``
+    at times ``t`` (broadcast): shape ``(n,)`` or ``(n, N)``."""
+    y = _states(y, n_state)
+    if y.ndim == 1:
+        return numeric.accelerations(float(t), y)
+    flat = y.reshape(n_state, -1)
+    tt = np.broadcast_to(np.asarray(t, dtype=float), flat.shape[1:])
+    out = np.column_stack([numeric.accelerations(float(tt[k]), flat[:, k]) for k in range(flat.shape[1])])
+    return out.reshape((n_state // 2,) + y.shape[1:])
+
+
+def _named_energy(numeric, y, n_state):
+    """``numeric.energy`` of one state, many ``(n_state, ...)`` or a Trajectory (checked)."""
+    if isinstance(y, Trajectory):
+        return numeric.energy(y)
+    y = _states(y, n_state)
+    if y.ndim <= 2:
+        return numeric.energy(y)
+    return numeric.energy(y.reshape(n_state, -1)).reshape(y.shape[1:])
+
+
 # ---------------------------------------------------------------------------------------------
 # Double pendulum
 # ---------------------------------------------------------------------------------------------
@@ -168,7 +190,9 @@ class DoublePendulum:
     -----
     State ``y = (theta1, theta2, omega1, omega2)``: angles from the downward vertical (rad,
     counter-clockwise positive, not wrapped), ``omega_i = theta_i'`` (rad/s). Energy zero at the
-    pivot height: ``E = T - (m1 + m2) g l1 cos theta1 - m2 g l2 cos theta2``.
+    pivot height: ``E = T - (m1 + m2) g l1 cos theta1 - m2 g l2 cos theta2``. The rows of a
+    :meth:`simulate` trajectory are named ``theta1, theta2, theta1_dot, theta2_dot``
+    (``tr["theta2"]``, ``tr.q``, ``tr.qdot``).
 
     The equations come from :func:`double_pendulum_lagrangian`; ``rhs``, ``energy`` and
     ``simulate`` delegate to its :class:`~mechanics.NumericLagrangianSystem` (attribute ``numeric``).
@@ -204,17 +228,38 @@ class DoublePendulum:
         """
         return self.numeric.rhs
 
-    def accelerations(self, y):
-        """``(theta1'', theta2'')`` for one state or an array of states ``(4, ...)`` (vectorised closed form)."""
+    def accelerations(self, t, y) -> np.ndarray:
+        """``(theta1'', theta2'')`` in rad/s^2 at time ``t`` (the equations do not depend on it).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) in s (unused: the double pendulum is autonomous; kept for the common protocol).
+        y : array_like, shape (4,) or (4, ...)
+            One state or an array of states (vectorised closed form,
+            :func:`double_pendulum_accelerations`).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (2, ...)
+
+        Examples
+        --------
+        >>> DoublePendulum().accelerations(0.0, [np.pi / 2, np.pi / 2, 0.0, 0.0])   # both arms horizontal
+        array([-9.81,  0.  ])
+        """
         y = _states(y, 4)
-        return double_pendulum_accelerations(y[0], y[1], y[2], y[3], **self.parameters)
+        return np.stack(double_pendulum_accelerations(y[0], y[1], y[2], y[3], **self.parameters))
 
     def energy(self, y):
-        """Total energy in J for one state (4,) or many (4, ...); zero at the pivot height."""
-        y = _states(y, 4)
-        if y.ndim <= 2:
-            return self.numeric.energy(y)
-        return self.numeric.energy(y.reshape(4, -1)).reshape(y.shape[1:])
+        """Total energy in J for one state (4,), many (4, ...) or a Trajectory; zero at the pivot height.
+
+        Examples
+        --------
+        >>> DoublePendulum().energy([0.0, 0.0, 0.0, 0.0])     # both bobs hanging: -(m1 + m2) g l1 - m2 g l2
+        -29.43
+        """
+        return _named_energy(self.numeric, y, 4)
 
     def potential_energy(self, theta1, theta2):
         """``V = -(m1 + m2) g l1 cos theta1 - m2 g l2 cos theta2`` in J (vectorised)."""
@@ -327,7 +372,8 @@ class SphericalPendulum:
 
     ``rhs`` is the ``(theta, phi)`` right-hand side from :func:`spherical_pendulum_lagrangian`; it is
     singular at ``sin theta = 0``. :meth:`simulate` instead integrates the regular Cartesian form
-    (:meth:`cartesian_rhs`, state ``s = (x, y, z, vx, vy, vz)``) and converts the result back.
+    (:meth:`cartesian_rhs`, state ``s = (x, y, z, vx, vy, vz)``) and converts the result back; its
+    trajectory's rows are named ``theta, phi, theta_dot, phi_dot``.
     """
 
     n_state = 4
@@ -356,12 +402,27 @@ class SphericalPendulum:
         ``sin theta = 0``); the engine's own callable, carrying compiled code."""
         return self.numeric.rhs
 
+    def accelerations(self, t, y) -> np.ndarray:
+        """``(theta'', phi'')`` in rad/s^2 from the ``(theta, phi)`` equations (singular at ``sin theta = 0``).
+
+        ``y`` one state ``(4,)`` (result ``(2,)``) or many ``(4, N)`` (result ``(2, N)``); ``t`` in s.
+
+        Examples
+        --------
+        >>> SphericalPendulum(l=1.0, g=9.81).accelerations(0.0, [np.pi / 2, 0.0, 0.0, 0.0])
+        array([-9.81,  0.  ])
+        """
+        return _numeric_accelerations(self.numeric, t, y, 4)
+
     def energy(self, y):
-        """Energy in J for one state (4,) or many (4, ...); zero at the pivot height."""
-        y = _states(y, 4)
-        if y.ndim <= 2:
-            return self.numeric.energy(y)
-        return self.numeric.energy(y.reshape(4, -1)).reshape(y.shape[1:])
+        """Energy in J for one state (4,), many (4, ...) or a Trajectory; zero at the pivot height.
+
+        Examples
+        --------
+        >>> SphericalPendulum(l=2.0, g=10.0, m=0.5).energy([0.0, 0.0, 0.0, 0.0])   # -m g l
+        -10.0
+        """
+        return _named_energy(self.numeric, y, 4)
 
     def angular_momentum_z(self, y):
         """Vertical angular momentum ``L_z = m l^2 sin^2(theta) phi_dot`` in kg m^2/s (vectorised)."""
@@ -478,7 +539,8 @@ class SphericalPendulum:
         y = self.from_cartesian(traj.y, phi_start=y0[1])
         info = dict(traj.info)
         info["cartesian"] = traj.y
-        return Trajectory(t=traj.t, y=y, nfev=traj.nfev, method=traj.method, info=info)
+        return Trajectory(t=traj.t, y=y, nfev=traj.nfev, method=traj.method, info=info,
+                          **self.numeric._state_names)
 
     def simulate_chart(self, y0, t_span, t_eval=None, **options) -> Trajectory:
         """Integrate the ``(theta, phi)`` equations directly (singular at the poles; for comparison)."""
@@ -529,6 +591,13 @@ def _count(name, value, minimum):
     if not ok or int(value) < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
+
+
+@lru_cache(maxsize=None)
+def _driven_state_names() -> dict:
+    """Row names of the driven pendulum's state, with the coordinate of its Lagrangian (same symbols)."""
+    phi = sp.Function("phi")(sp.Symbol("t", real=True))
+    return {"names": ("phi", "phi_dot"), "coordinates": ("phi",), "symbols": (phi, phi.diff(phi.args[0]))}
 
 
 @lru_cache(maxsize=None)
@@ -588,6 +657,7 @@ class DrivenDampedPendulum:
         self.omega0, self.beta, self.gamma, self.omega = _driven_validate(omega0, beta, gamma, omega)
         from ._compiled import CompiledRHS, driven_pendulum_rhs
         self._rhs = CompiledRHS(self._rhs_reference, driven_pendulum_rhs, params=self.params)
+        self._rhs.state_names = _driven_state_names()
 
     @property
     def system(self) -> LagrangianSystem:
@@ -619,16 +689,37 @@ class DrivenDampedPendulum:
         """
         return self._rhs
 
-    def accelerations(self, t, y):
-        """``phi''`` for states ``y`` of shape ``(2, ...)`` at times ``t`` (broadcast; rad/s^2)."""
+    def accelerations(self, t, y) -> np.ndarray:
+        """``(phi'',)`` in rad/s^2 for states ``y`` of shape ``(2,)`` or ``(2, ...)`` at times ``t`` (broadcast).
+
+        Returns
+        -------
+        ndarray, shape (1,) or (1, ...)
+            One acceleration per coordinate, as for every system of the package.
+
+        Examples
+        --------
+        >>> DrivenDampedPendulum(omega0=1.0, beta=0.0, gamma=0.5, omega=1.0).accelerations(0.0, [0.0, 0.0])
+        array([0.5])
+        """
         y = _states(y, 2)
         w2 = self.omega0 ** 2
-        return -2 * self.beta * y[1] - w2 * np.sin(y[0]) + self.gamma * w2 * np.cos(self.omega * np.asarray(t))
+        a = -2 * self.beta * y[1] - w2 * np.sin(y[0]) + self.gamma * w2 * np.cos(self.omega * np.asarray(t))
+        return np.asarray(a, dtype=float)[None]
 
     def energy(self, y):
-        """Mechanical energy per ``m l^2``, ``phi'^2 / 2 - omega0^2 cos(phi)`` in 1/s^2 (not conserved)."""
-        y = _states(y, 2)
-        return 0.5 * y[1] ** 2 - self.omega0 ** 2 * np.cos(y[0])
+        """Mechanical energy per ``m l^2``, ``phi'^2 / 2 - omega0^2 cos(phi)`` in 1/s^2 (not conserved).
+
+        ``y`` one state ``(2,)``, states ``(2, ...)`` or a Trajectory of this pendulum.
+
+        Examples
+        --------
+        >>> DrivenDampedPendulum(omega0=2.0).energy([0.0, 1.0])
+        -3.5
+        """
+        y = _states(_states_of(y, _driven_state_names()["names"], "the driven damped pendulum"), 2)
+        e = 0.5 * y[1] ** 2 - self.omega0 ** 2 * np.cos(y[0])
+        return float(e) if np.ndim(e) == 0 else e
 
     def linear_response(self):
         """Amplitude and phase lag of the steady state of the linearised pendulum.
@@ -646,7 +737,11 @@ class DrivenDampedPendulum:
         return float(A), float(np.arctan2(2 * self.beta * w, w0s - w * w))
 
     def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
-        """Integrate from ``y0 = (phi, phi')`` at ``t_span[0]``; options go to :func:`mechanics.simulate`."""
+        """Integrate from ``y0 = (phi, phi')`` at ``t_span[0]``; options go to :func:`mechanics.simulate`.
+
+        The trajectory's rows are named ``phi, phi_dot`` (``tr["phi"]``, or the sympy coordinate
+        of :func:`driven_damped_pendulum_lagrangian`).
+        """
         y0 = finite_array("y0", y0, shape=(2,))
         return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
 
@@ -902,6 +997,7 @@ class FoucaultPendulum:
         self.Omega = finite("Omega", Omega)
         from ._compiled import CompiledRHS, foucault_rhs
         self._rhs = CompiledRHS(self._rhs_reference, foucault_rhs, params=self.params)
+        self._rhs.state_names = {"coordinates": ("x", "y")}
 
     @property
     def omega0(self) -> float:
@@ -940,13 +1036,37 @@ class FoucaultPendulum:
         """``rhs(t, y) -> (x', y', x'', y'')`` for ``y = (x, y, x', y')`` (numpy; carries compiled code)."""
         return self._rhs
 
-    def energy(self, y):
-        """``(x'^2 + y'^2)/2 + omega0^2 (x^2 + y^2)/2`` per unit mass, J/kg; conserved (the Coriolis force does no work)."""
+    def accelerations(self, t, y) -> np.ndarray:
+        """``(x'', y'')`` in m/s^2 for one state ``(4,)`` or many ``(4, ...)`` (``t`` in s; unused).
+
+        Examples
+        --------
+        >>> FoucaultPendulum(l=9.81, g=9.81, Omega=0.0).accelerations(0.0, [0.1, 0.2, 0.0, 0.0])
+        array([-0.1, -0.2])
+        """
         y = _states(y, 4)
-        return 0.5 * (y[2] ** 2 + y[3] ** 2) + 0.5 * self.g / self.l * (y[0] ** 2 + y[1] ** 2)
+        w2, oz = self.g / self.l, self.Omega_z
+        return np.stack([-w2 * y[0] + 2 * oz * y[3], -w2 * y[1] - 2 * oz * y[2]])
+
+    def energy(self, y):
+        """``(x'^2 + y'^2)/2 + omega0^2 (x^2 + y^2)/2`` per unit mass, J/kg; conserved (the Coriolis force does no work).
+
+        ``y`` one state ``(4,)``, states ``(4, ...)`` or a Trajectory of this pendulum.
+
+        Examples
+        --------
+        >>> FoucaultPendulum(l=1.0, g=4.0).energy([0.5, 0.0, 0.0, 1.0])
+        1.0
+        """
+        y = _states(_states_of(y, ("x", "y", "x_dot", "y_dot"), "the Foucault pendulum"), 4)
+        e = 0.5 * (y[2] ** 2 + y[3] ** 2) + 0.5 * self.g / self.l * (y[0] ** 2 + y[1] ** 2)
+        return float(e) if np.ndim(e) == 0 else e
 
     def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
-        """Integrate from ``y0 = (x, y, x', y')`` (m, m/s); options go to :func:`mechanics.simulate`."""
+        """Integrate from ``y0 = (x, y, x', y')`` (m, m/s); options go to :func:`mechanics.simulate`.
+
+        The trajectory's rows are named ``x, y, x_dot, y_dot`` (``tr["x"]``, ``tr.q``).
+        """
         y0 = finite_array("y0", y0, shape=(4,))
         return _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
 

@@ -149,7 +149,10 @@ class FreeRigidBody:
     orientation obeys ``q' = q * (0, omega) / 2 + k (1 - |q|^2) q`` with ``k = |omega|``;
     the second term vanishes on ``|q| = 1`` and pulls the numerical solution back to it,
     and :meth:`simulate` also renormalises ``q`` at the output times. Quaternions have no
-    Euler-angle singularity (no gimbal lock).
+    Euler-angle singularity (no gimbal lock). The rows of a :meth:`simulate` trajectory are
+    named ``omega1, omega2, omega3, q0, q1, q2, q3`` (:attr:`STATE_NAMES`; ``tr["omega3"]``).
+    :attr:`rhs` also accepts the angular velocity alone (length 3), for Euler's equations
+    without the orientation.
 
     Parameters
     ----------
@@ -157,9 +160,13 @@ class FreeRigidBody:
         Principal moments of inertia in kg m^2 (positive, obeying the triangle inequalities).
     """
 
+    #: Names of the rows of the state ``y = (omega, quaternion)``.
+    STATE_NAMES = ("omega1", "omega2", "omega3", "q0", "q1", "q2", "q3")
+
     def __init__(self, I1, I2, I3):
         self.I1, self.I2, self.I3 = check_principal_moments(I1, I2, I3)
         self.moments = np.array([self.I1, self.I2, self.I3])
+        self._rhs = _free_body_rhs(self.I1, self.I2, self.I3)
 
     def __repr__(self) -> str:
         return f"FreeRigidBody(I1={self.I1:g}, I2={self.I2:g}, I3={self.I3:g})"
@@ -170,21 +177,21 @@ class FreeRigidBody:
         I1, I2, I3 = self.I1, self.I2, self.I3
         return np.array([(I2 - I3) / I1 * w2 * w3, (I3 - I1) / I2 * w3 * w1, (I1 - I2) / I3 * w1 * w2])
 
-    def rhs(self, t, y) -> np.ndarray:
-        """Right-hand side for the state ``y`` of length 3 (omega only) or 7 (omega and quaternion)."""
-        y = np.asarray(y, dtype=float)
-        if y.shape[0] not in (3, 7):
-            raise ValueError(f"y must have length 3 (omega) or 7 (omega, quaternion), got {y.shape[0]}")
-        dw = self.euler_rhs(y[:3])
-        if y.shape[0] == 3:
-            return dw
-        w = y[:3]
-        q0, qv = y[3], y[4:7]
-        n2 = q0 * q0 + qv @ qv
-        k = np.sqrt(w @ w) * (1.0 - n2)
-        dq0 = -0.5 * (qv @ w) + k * q0
-        dqv = 0.5 * (q0 * w + np.cross(qv, w)) + k * qv
-        return np.concatenate([dw, [dq0], dqv])
+    @property
+    def rhs(self):
+        """``rhs(t, y) -> dy/dt`` for the state ``y`` of length 3 (omega only) or 7 (omega and quaternion).
+
+        A callable (numpy; this body has no compiled code), the same object on every access, so
+        ``mechanics.simulate(body.rhs, y0, ...)`` integrates Euler's equations (with the
+        orientation when ``y0`` has length 7, its rows then named :attr:`STATE_NAMES`).
+
+        Examples
+        --------
+        >>> body = FreeRigidBody(1.0, 2.0, 3.0)
+        >>> body.rhs(0.0, [1.0, 1.0, 1.0])       # ((I2 - I3)/I1 w2 w3, (I3 - I1)/I2 w3 w1, (I1 - I2)/I3 w1 w2)
+        array([-1.        ,  1.        , -0.33333333])
+        """
+        return self._rhs
 
     def simulate(self, omega0, t_span, t_eval=None, orientation0=None, **options) -> Trajectory:
         """Integrate Euler's equations together with the orientation.
@@ -229,18 +236,35 @@ class FreeRigidBody:
         traj = simulate(self.rhs, np.concatenate([w0, q0]), t_span, t_eval=t_eval, **options)
         y = traj.y.copy()
         y[3:7] /= np.linalg.norm(y[3:7], axis=0)
-        return Trajectory(t=traj.t, y=y, nfev=traj.nfev, method=traj.method, info=traj.info)
+        return Trajectory(t=traj.t, y=y, nfev=traj.nfev, method=traj.method, info=traj.info,
+                          names=self.STATE_NAMES)
 
-    @staticmethod
-    def _states(y):
+    @classmethod
+    def _states(cls, y):
         if isinstance(y, Trajectory):
+            if y.n_state not in (3, 7) or (y.names is not None and tuple(y.names) != cls.STATE_NAMES[:y.n_state]):
+                theirs = ", ".join(y.names) if y.names is not None else f"{y.n_state} unnamed rows"
+                raise ValueError(f"y is a trajectory of another system: its state is ({theirs}), a free rigid "
+                                 f"body's is ({', '.join(cls.STATE_NAMES)}) or the angular velocity alone")
             return y.y
         return np.asarray(y, dtype=float)
 
     def energy(self, y):
-        """Kinetic energy ``sum(I_a omega_a^2)/2`` in J; ``y`` a state (n,), states (n, N) or a Trajectory."""
+        """Kinetic energy ``sum(I_a omega_a^2)/2`` in J; ``y`` a state (3,) or (7,), states (n, N) or a Trajectory.
+
+        Raises
+        ------
+        ValueError
+            For a Trajectory of another system.
+
+        Examples
+        --------
+        >>> FreeRigidBody(1.0, 2.0, 3.0).energy([1.0, 1.0, 1.0])
+        3.0
+        """
         w = self._states(y)[:3]
-        return 0.5 * np.tensordot(self.moments, w**2, axes=1)
+        e = 0.5 * np.tensordot(self.moments, w**2, axes=1)
+        return float(e) if np.ndim(e) == 0 else e
 
     def angular_momentum_body(self, y) -> np.ndarray:
         """Body components ``L_a = I_a omega_a`` (kg m^2/s); shape (3,) or (3, N)."""
@@ -273,6 +297,31 @@ class FreeRigidBody:
     def period(self, omega0) -> float:
         """Exact period of ``omega(t)`` for the initial body angular velocity ``omega0`` (s)."""
         return intermediate_axis_flip_period(self.I1, self.I2, self.I3, omega0)
+
+
+def _free_body_rhs(I1, I2, I3):
+    """``rhs(t, y)`` of a free body with principal moments ``I1, I2, I3``: Euler's equations for
+    ``y = omega`` (length 3), with the quaternion equation for ``y = (omega, q)`` (length 7)."""
+    a1, a2, a3 = (I2 - I3) / I1, (I3 - I1) / I2, (I1 - I2) / I3
+
+    def rhs(t, y):
+        y = np.asarray(y, dtype=float)
+        if y.ndim != 1 or y.shape[0] not in (3, 7):
+            raise ValueError(f"y must have length 3 (omega) or 7 (omega, quaternion), got shape {y.shape}")
+        w1, w2, w3 = y[0], y[1], y[2]
+        dw = np.array([a1 * w2 * w3, a2 * w3 * w1, a3 * w1 * w2])
+        if y.shape[0] == 3:
+            return dw
+        w = y[:3]
+        q0, qv = y[3], y[4:7]
+        n2 = q0 * q0 + qv @ qv
+        k = np.sqrt(w @ w) * (1.0 - n2)
+        dq0 = -0.5 * (qv @ w) + k * q0
+        dqv = 0.5 * (q0 * w + np.cross(qv, w)) + k * qv
+        return np.concatenate([dw, [dq0], dqv])
+
+    rhs.state_names = {"names": FreeRigidBody.STATE_NAMES}
+    return rhs
 
 
 def energy_ellipsoid(I1, I2, I3, energy, *, n: int = 25):

@@ -375,7 +375,7 @@ class HeavySymmetricTop:
     Notes
     -----
     State vector ``y = (theta, phi, psi, theta_dot, phi_dot, psi_dot)`` with the report's Euler
-    angles. Lagrangian (corrected eq. 3.24)
+    angles (the row names of a :meth:`simulate` trajectory: ``tr["phi_dot"]``). Lagrangian (corrected eq. 3.24)
     ``L = I1 (theta_dot^2 + sin^2(theta) phi_dot^2)/2 + I3 (psi_dot + cos(theta) phi_dot)^2/2
     - M g l cos(theta)``; ``phi`` and ``psi`` are cyclic, so
     ``p_psi = I3 (psi_dot + cos(theta) phi_dot) = I3 omega3`` and
@@ -411,14 +411,47 @@ class HeavySymmetricTop:
         return self.M * self.g * self.l
 
     # -- equations and invariants --------------------------------------------------------------
-    def rhs(self, t, y) -> np.ndarray:
-        """``dy/dt`` in the Euler chart (singular at ``sin(theta) = 0``)."""
-        return self.numeric.rhs(t, y)
+    @property
+    def rhs(self):
+        """``rhs(t, y) -> dy/dt`` in the Euler chart (singular at ``sin(theta) = 0``).
+
+        The engine's right-hand side itself (:attr:`NumericLagrangianSystem.rhs
+        <mechanics.NumericLagrangianSystem.rhs>`), which carries compiled code, so that
+        ``mechanics.simulate(top.rhs, y0, ...)`` takes the fast path.
+        """
+        return self.numeric.rhs
+
+    def accelerations(self, t, y) -> np.ndarray:
+        """``(theta'', phi'', psi'')`` in rad/s^2 in the Euler chart, for a state ``(6,)`` or states ``(6, N)``.
+
+        Raises
+        ------
+        ValueError
+            At ``sin(theta) = 0`` (the Euler chart is singular there), or for a wrong shape.
+
+        Examples
+        --------
+        >>> top = HeavySymmetricTop(I1=1.0, I3=0.5, M=1.0, l=1.0, g=9.81)
+        >>> a = top.accelerations(0.0, [np.pi / 2, 0.0, 0.0, 0.0, 0.0, 0.0])   # horizontal, at rest
+        >>> round(float(a[0]), 12), bool(np.allclose(a[1:], 0.0))             # theta'' = M g l / I1
+        (9.81, True)
+        """
+        y = finite_array("y", y)
+        if y.ndim == 0 or y.ndim > 2 or y.shape[0] != 6:
+            raise ValueError(f"y must have shape (6,) or (6, N), got {y.shape}")
+        if y.ndim == 1:
+            return self.numeric.accelerations(float(t), y)
+        tt = np.broadcast_to(np.asarray(t, dtype=float), y.shape[1:])
+        return np.column_stack([self.numeric.accelerations(float(tt[k]), y[:, k]) for k in range(y.shape[1])])
 
     def energy(self, y):
-        """Total energy ``E = T + V`` in J for a state ``(6,)``, states ``(6, N)`` or a Trajectory."""
-        if isinstance(y, Trajectory):
-            y = y.y
+        """Total energy ``E = T + V`` in J for a state ``(6,)``, states ``(6, N)`` or a Trajectory.
+
+        Examples
+        --------
+        >>> HeavySymmetricTop(I1=1.0, I3=0.5, M=2.0, l=0.5, g=10.0).energy([0.0, 0.0, 0.0, 0.0, 0.0, 2.0])
+        11.0
+        """
         return self.numeric.energy(y)
 
     def conserved_momenta(self, y):
@@ -428,7 +461,7 @@ class HeavySymmetricTop:
         (report eqs. 3.25-3.26), evaluated from the engine's conserved momenta.
         """
         if isinstance(y, Trajectory):
-            y = y.y
+            y = self.numeric._check_trajectory(y, "y").y
         y = np.asarray(y, dtype=float)
         p_phi, p_psi = _momenta_function()(self.I1, self.I3, *y)
         if y.ndim == 1:
@@ -599,7 +632,9 @@ class HeavySymmetricTop:
         Returns
         -------
         Trajectory
-            ``y`` of shape (6, N); ``info["charts"]`` lists the segments as ``(t_start, chart)``.
+            ``y`` of shape (6, N), rows named ``theta, phi, psi, theta_dot, phi_dot, psi_dot``
+            (the coordinates of :func:`heavy_top_lagrangian`); ``info["charts"]`` lists the segments
+            as ``(t_start, chart)``, ``info["compiled"]`` is true if every segment ran compiled.
         """
         y0 = finite_array("y0", y0, shape=(6,))
         in_range("theta", y0[0], 0.0, np.pi)
@@ -619,7 +654,7 @@ class HeavySymmetricTop:
         rotated = bool(np.sin(y0[0]) < _SWITCH)
         y = _change_chart(y0, True) if rotated else y0.copy()
         t_now, anchor_t, anchor = t0, t0, y0.copy()
-        ts, ys, charts, nfev = [], [], [], 0
+        ts, ys, charts, nfev, compiled = [], [], [], 0, True
         for _ in range(100000):
             charts.append((t_now, "rotated" if rotated else "euler"))
             rhs = self._rotated().rhs if rotated else self.numeric.rhs
@@ -630,6 +665,7 @@ class HeavySymmetricTop:
                     seg_eval = None
             tr = _simulate(rhs, y, (t_now, t1), t_eval=seg_eval, events=leave, **options)
             nfev += tr.nfev
+            compiled = compiled and bool(tr.info.get("compiled"))
             te = tr.info["t_events"][0]
             t_seg, y_seg = tr.t, tr.y
             if te.size:  # samples at and after the switch belong to the next segment
@@ -661,7 +697,8 @@ class HeavySymmetricTop:
         if not ts:
             raise ValueError("t_eval selects no sample")
         return Trajectory(t=np.concatenate(ts), y=np.concatenate(ys, axis=1), nfev=nfev,
-                          method=options.get("method", "DOP853"), info={"charts": charts})
+                          method=options.get("method", "DOP853"), info={"charts": charts, "compiled": compiled},
+                          **self.numeric._state_names)
 
     # -- geometry ------------------------------------------------------------------------------
     @staticmethod

@@ -32,7 +32,7 @@ def test_a2_is_the_double_pendulum_with_l2_2():
     for _ in range(20):
         th1, th2, w1, w2 = rng.uniform(-3, 3, 4)
         d = f(0.0, np.array([th1, w1, th2, w2]))
-        a = np.asarray(dp.accelerations(np.array([th1, th2, w1, w2]))).ravel()
+        a = np.asarray(dp.accelerations(0.0, np.array([th1, th2, w1, w2]))).ravel()
         assert np.allclose([d[1], d[3]], a, rtol=1e-12, atol=1e-12)
 
 

@@ -70,7 +70,7 @@ def test_vectorised_accelerations_broadcast():
     dp = DoublePendulum()
     rng = np.random.default_rng(0)
     Y = rng.uniform(-3, 3, size=(4, 7, 3))
-    a1, a2 = dp.accelerations(Y)
+    a1, a2 = dp.accelerations(0.0, Y)
     assert a1.shape == a2.shape == (7, 3)
     np.testing.assert_allclose([a1[2, 1], a2[2, 1]], dp.numeric.accelerations(0.0, Y[:, 2, 1]), rtol=1e-12)
 
