@@ -250,7 +250,8 @@ class Trajectory:
         return self.y[n:2 * n]
 
     def named(self, names=None, coordinates=None, symbols=None) -> "Trajectory":
-        """A copy with state names (see the attributes); the samples are shared, not copied.
+        """A copy with these state names (see the attributes; they replace any the trajectory had,
+        ``named()`` removes them); the samples are shared, not copied.
 
         Examples
         --------

@@ -1108,6 +1108,8 @@ def _expression_structure(expr):
         shape, items = (), [expr]
     flat = []
     for e in items:
+        if isinstance(e, (list, tuple, sp.MatrixBase)):
+            raise ValueError("expr: a nested list of expressions must be rectangular (one shape for all entries)")
         try:
             e = sp.sympify(e)
         except (sp.SympifyError, TypeError):
