@@ -129,3 +129,38 @@ def test_trajectory_checks_shapes():
         Trajectory(t=np.zeros(3), y=np.zeros((2, 4)))
     traj = Trajectory(t=[0, 1], y=[[0, 1], [2, 3]])
     assert traj.y.dtype == float and "samples=2" in repr(traj)
+
+
+# -- named trajectories (the state names a system's rhs carries) -----------------------------------
+
+def _named_oscillator():
+    def rhs(t, y):
+        return np.array([y[1], -y[0]])
+    rhs.state_names = {"coordinates": ("x",)}
+    return rhs
+
+
+@pytest.mark.parametrize("method", ["DOP853", "RK45", "gauss-legendre"])
+def test_simulate_names_rows_from_the_rhs(method):
+    traj = simulate(_named_oscillator(), [1.0, 0.0], (0.0, 2.0), t_eval=[0.0, 1.0, 2.0], method=method)
+    assert traj.names == ("x", "x_dot") and traj.coordinates == ("x",)
+    np.testing.assert_allclose(traj["x"], np.cos(traj.t), atol=1e-6)
+    np.testing.assert_allclose(traj.qdot[0], -np.sin(traj.t), atol=1e-6)
+
+
+def test_simulate_leaves_names_off_when_they_do_not_fit_the_state():
+    rhs = _named_oscillator()
+
+    def three(t, y):
+        return -y
+    three.state_names = rhs.state_names      # names for 2 rows, a state of 3
+    traj = simulate(three, [1.0, 2.0, 3.0], (0.0, 1.0))
+    assert traj.names is None
+    np.testing.assert_allclose(traj.y[:, -1], np.exp(-1.0) * np.array([1.0, 2.0, 3.0]), rtol=1e-9)
+
+
+def test_plain_trajectory_fields_unchanged():
+    traj = simulate(oscillator, [1.0, 0.0], (0.0, 1.0), t_eval=[0.0, 1.0])
+    assert traj.names is None and traj.coordinates is None and traj.symbols is None
+    same = Trajectory(traj.t, traj.y, traj.nfev, traj.method, traj.info)   # the old positional form
+    assert same.nfev == traj.nfev and same.info is traj.info
