@@ -38,6 +38,15 @@ class UnknownStateError(KeyError, ValueError):
     """A key that names no row of a :class:`Trajectory` (both a ``KeyError`` and a ``ValueError``).
 
     The message lists the names the trajectory knows.
+
+    Examples
+    --------
+    >>> tr = Trajectory(t=[0.0], y=[[1.0], [0.0]], coordinates=("x",))
+    >>> try:
+    ...     tr["v"]
+    ... except ValueError as err:
+    ...     print(err)
+    'v' is not a state of this trajectory; known names: x, x_dot
     """
 
     def __str__(self) -> str:  # KeyError would print the message quoted
@@ -155,7 +164,6 @@ class Trajectory:
             for i, s in enumerate(symbols):
                 if s is not None:
                     keys.setdefault(s, i)
-                    keys.setdefault(("str", str(s)), i)
         if names is not None:
             keys.update({name: i for i, name in enumerate(names)})
         object.__setattr__(self, "coordinates", coords)
@@ -188,14 +196,20 @@ class Trajectory:
         ------
         UnknownStateError
             If ``key`` names no row (the message lists the known names).
+
+        Examples
+        --------
+        >>> Trajectory(t=[0.0], y=[[1.0], [0.0]], coordinates=("x",)).row("x_dot")
+        1
         """
-        keys = self._keys
         try:
-            i = keys.get(key)
-            if i is None and not isinstance(key, str):
-                i = keys.get(("str", str(key)))  # the same function of a time symbol with other assumptions
+            i = self._keys.get(key)
         except TypeError:  # unhashable key
             i = None
+        if i is None and not isinstance(key, str) and self.symbols is not None:
+            # the same function of a time symbol with other assumptions: match the printed form
+            printed = str(key)
+            i = next((k for k, s in enumerate(self.symbols) if s is not None and str(s) == printed), None)
         if i is None:
             raise UnknownStateError(f"{key!r} is not a state of this trajectory; {self._known()}")
         return i
@@ -262,7 +276,7 @@ class Trajectory:
         return _replace(self, names=names, coordinates=coordinates, symbols=symbols)
 
 
-def states_of(y, names, owner: str, name: str = "y"):
+def _states_of(y, names, owner: str, name: str = "y"):
     """The states ``tr.y`` of a :class:`Trajectory` (checked against ``names``), or ``y`` itself.
 
     For the ``energy`` and friends of the system classes: a trajectory whose recorded state names
