@@ -8,6 +8,9 @@ other module of the package except :mod:`mechanics._validation`, and takes syste
 * :func:`_match_parameters`: ``{symbol: float}`` from parameter values keyed by symbol or name.
 * :func:`_lambdify_state`: the numeric ``f(t, y)`` of a symbolic function of a system's state.
 * :func:`_called_from_package`: whether the caller is a module of this package.
+* :func:`_expression_structure`: the scalar expressions of an expression, Matrix, list or dict, and how to
+  put their samples back in that shape (``evaluate`` of the numeric systems).
+* :func:`_states_of`: the states of a trajectory checked against a system's state names.
 """
 
 from __future__ import annotations
@@ -113,3 +116,64 @@ def _moved(module: str, moves: Mapping[str, object]):
         return getattr(importlib.import_module(where), new)
 
     return __getattr__
+
+
+def _expression_structure(expr):
+    """``(flat, rebuild)``: the scalar sympy expressions of ``expr`` (an expression, Matrix, list,
+    tuple or dict) and ``rebuild(values, single)`` putting their samples back in that shape."""
+    if isinstance(expr, Mapping):
+        keys = list(expr)
+        flat, parts = [], []
+        for k in keys:
+            f, r = _expression_structure(expr[k])
+            parts.append((len(flat), len(f), r))
+            flat += f
+        return flat, lambda vals, single: {k: r(vals[i:i + c], single) for k, (i, c, r) in zip(keys, parts)}
+    if isinstance(expr, sp.MatrixBase):
+        shape, items = expr.shape, list(expr)
+    elif isinstance(expr, (list, tuple)):
+        try:
+            arr = np.array([e.tolist() if isinstance(e, sp.MatrixBase) else e for e in expr], dtype=object)
+        except ValueError:
+            raise ValueError("expr: a list of expressions must be rectangular (one shape for all "
+                             "entries)") from None
+        shape, items = arr.shape, list(arr.ravel())
+    else:
+        shape, items = (), [expr]
+    flat = []
+    for e in items:
+        if isinstance(e, (list, tuple, sp.MatrixBase)):
+            raise ValueError("expr: a nested list of expressions must be rectangular (one shape for all entries)")
+        try:
+            e = sp.sympify(e)
+        except (sp.SympifyError, TypeError):
+            raise ValueError(f"expr must be a sympy expression (or a Matrix, list or dict of them), "
+                             f"got {e!r}") from None
+        if not isinstance(e, sp.Expr):
+            raise ValueError(f"expr must be a sympy expression (or a Matrix, list or dict of them), got {e!r}")
+        flat.append(e)
+
+    def rebuild(vals, single):
+        if shape == ():
+            return vals[0]
+        arr = np.array(vals, dtype=float)
+        return arr.reshape(shape + arr.shape[1:])
+
+    return flat, rebuild
+
+
+def _states_of(y, names, owner: str, name: str = "y"):
+    """The states ``tr.y`` of a :class:`Trajectory` (checked against ``names``), or ``y`` itself.
+
+    For the ``energy`` and friends of the system classes: a trajectory whose recorded state names
+    differ from ``names`` (a trajectory of another system) or whose state has another size raises
+    ``ValueError`` naming ``owner``; anything that is not a Trajectory is returned unchanged.
+    """
+    if not (hasattr(y, "n_state") and hasattr(y, "names") and hasattr(y, "y")):   # not a Trajectory
+        return y
+    names = tuple(names)
+    if y.n_state != len(names) or (y.names is not None and tuple(y.names) != names):
+        theirs = ", ".join(y.names) if y.names is not None else f"{y.n_state} unnamed rows"
+        raise ValueError(f"{name} is a trajectory of another system: its state is ({theirs}), the state of "
+                         f"{owner} is ({', '.join(names)})")
+    return y.y

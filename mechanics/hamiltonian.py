@@ -312,7 +312,7 @@ class NumericHamiltonianSystem:
         >>> float(osc.evaluate(k * q, 0.0, [0.5, 0.0]))      # the spring force's size
         2.0
         """
-        from .lagrangian import _expression_structure
+        from ._common import _expression_structure
         t, Y, single = self._columns(trajectory_or_t, y)
         flat, rebuild = _expression_structure(expr)
         f = _hamiltonian_evaluator(self.system, self._code, flat)

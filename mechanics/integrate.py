@@ -276,23 +276,6 @@ class Trajectory:
         return _replace(self, names=names, coordinates=coordinates, symbols=symbols)
 
 
-def _states_of(y, names, owner: str, name: str = "y"):
-    """The states ``tr.y`` of a :class:`Trajectory` (checked against ``names``), or ``y`` itself.
-
-    For the ``energy`` and friends of the system classes: a trajectory whose recorded state names
-    differ from ``names`` (a trajectory of another system) or whose state has another size raises
-    ``ValueError`` naming ``owner``; anything that is not a Trajectory is returned unchanged.
-    """
-    if not isinstance(y, Trajectory):
-        return y
-    names = tuple(names)
-    if y.n_state != len(names) or (y.names is not None and tuple(y.names) != names):
-        theirs = ", ".join(y.names) if y.names is not None else f"{y.n_state} unnamed rows"
-        raise ValueError(f"{name} is a trajectory of another system: its state is ({theirs}), the state of "
-                         f"{owner} is ({', '.join(names)})")
-    return y.y
-
-
 def _named(rhs, traj: Trajectory) -> Trajectory:
     """``traj`` with the state names ``rhs.state_names`` (a dict of :meth:`Trajectory.named`'s
     arguments) that a system's right-hand side may carry, when they fit its state."""

@@ -36,7 +36,7 @@ import numpy as np
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
-from ._common import _called_from_package, _match_parameters
+from ._common import _called_from_package, _expression_structure, _match_parameters
 from ._compiled import CompiledRHS, plain_function
 from ._validation import finite
 from .integrate import Trajectory, simulate as _simulate
@@ -1411,50 +1411,6 @@ class NumericLagrangianSystem:
 
 
 # -- evaluation of expressions along trajectories ----------------------------------------------
-def _expression_structure(expr):
-    """``(flat, rebuild)``: the scalar sympy expressions of ``expr`` (an expression, Matrix, list,
-    tuple or dict) and ``rebuild(values, single)`` putting their samples back in that shape."""
-    if isinstance(expr, Mapping):
-        keys = list(expr)
-        flat, parts = [], []
-        for k in keys:
-            f, r = _expression_structure(expr[k])
-            parts.append((len(flat), len(f), r))
-            flat += f
-        return flat, lambda vals, single: {k: r(vals[i:i + c], single) for k, (i, c, r) in zip(keys, parts)}
-    if isinstance(expr, sp.MatrixBase):
-        shape, items = expr.shape, list(expr)
-    elif isinstance(expr, (list, tuple)):
-        try:
-            arr = np.array([e.tolist() if isinstance(e, sp.MatrixBase) else e for e in expr], dtype=object)
-        except ValueError:
-            raise ValueError("expr: a list of expressions must be rectangular (one shape for all "
-                             "entries)") from None
-        shape, items = arr.shape, list(arr.ravel())
-    else:
-        shape, items = (), [expr]
-    flat = []
-    for e in items:
-        if isinstance(e, (list, tuple, sp.MatrixBase)):
-            raise ValueError("expr: a nested list of expressions must be rectangular (one shape for all entries)")
-        try:
-            e = sp.sympify(e)
-        except (sp.SympifyError, TypeError):
-            raise ValueError(f"expr must be a sympy expression (or a Matrix, list or dict of them), "
-                             f"got {e!r}") from None
-        if not isinstance(e, sp.Expr):
-            raise ValueError(f"expr must be a sympy expression (or a Matrix, list or dict of them), got {e!r}")
-        flat.append(e)
-
-    def rebuild(vals, single):
-        if shape == ():
-            return vals[0]
-        arr = np.array(vals, dtype=float)
-        return arr.reshape(shape + arr.shape[1:])
-
-    return flat, rebuild
-
-
 _EVALUATORS = weakref.WeakKeyDictionary()
 
 

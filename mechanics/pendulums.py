@@ -25,7 +25,8 @@ import numpy as np
 import sympy as sp
 
 from ._validation import finite_array, positive
-from .integrate import Trajectory, _states_of, simulate as _simulate
+from ._common import _states_of
+from .integrate import Trajectory, simulate as _simulate
 from ._compiled import CompiledRHS, compile_rhs, function_source
 from .lagrangian import LagrangianSystem
 
