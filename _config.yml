@@ -58,11 +58,20 @@ sphinx:
     book_html: _ext
     # the live book: JupyterLite + Pyodide served from the site (BOOK_LIVE=0 skips it)
     book_live: _ext
+    # references to the API reference by object: mechanics.integrate.simulate -> mechanics.simulate
+    api_reference: _ext
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise
     # MathJax 3 files shipped in the Python package, copied into _static/mathjax: no CDN
     - sphinx-mathjax-offline
+    # The appendix "The mechanics library" (book/api/): entries generated from the docstrings.
+    # autodoc imports mechanics and renders each object; napoleon (part of Sphinx, so no new
+    # dependency) reads the numpydoc sections (Parameters, Returns, Raises, Examples);
+    # autosummary makes the table at the top of each group page (no stub pages: see below).
+    - sphinx.ext.autodoc
+    - sphinx.ext.autosummary
+    - sphinx.ext.napoleon
   config:
     bibtex_reference_style: author_year
     numfig: true
@@ -129,9 +138,59 @@ sphinx:
       - elliptic integral
       - symplectic integrator
       - energy drift
-    book_index_skip: [book/errata, book/references]
+    # The API reference repeats the chapters' words in every docstring: no key-term entries there.
+    book_index_skip: [book/errata, book/references, book/api/index, book/api/derive, book/api/simulate,
+                      book/api/analyse, book/api/systems, book/api/rigid_bodies, book/api/draw]
     # Explorers carry a PNG of their default figure; the static book shows that PNG
     # (a slider cannot run without a kernel) and loads no widget JavaScript from a CDN.
     nb_mime_priority_overrides:
       - ["html", "application/vnd.jupyter.widget-view+json", null]
     nb_ipywidgets_js: {}
+    # ---- the API reference (book/api/*.md) -------------------------------------------------
+    # Entries are written on the group pages (```{autofunction}``` etc.), and the autosummary
+    # tables only list them: autosummary_generate is off, so no stub pages are generated (Jupyter
+    # Book builds only the files in _toc.yml; generated stubs would be orphans or need a toc of
+    # their own) and nothing generated is committed.
+    autosummary_generate: false
+    autodoc_member_order: bysource
+    autodoc_default_options:
+      members: false
+    # The docstrings give every type in words (numpydoc); the annotations in signatures would
+    # be cross-references to numpy/sympy/matplotlib, which cannot resolve offline (no intersphinx).
+    autodoc_typehints: none
+    autodoc_class_signature: mixed
+    autoclass_content: class
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    napoleon_use_rtype: false
+    napoleon_use_param: true
+    napoleon_include_init_with_doc: false
+    # Type words become links where they name an object of this book ("Trajectory"); the rest
+    # are listed in nitpick_ignore_regex below.
+    napoleon_preprocess_types: true
+    napoleon_type_aliases:
+      Trajectory: mechanics.Trajectory
+      LagrangianSystem: mechanics.LagrangianSystem
+      NumericLagrangianSystem: mechanics.NumericLagrangianSystem
+      HamiltonianSystem: mechanics.HamiltonianSystem
+      NumericHamiltonianSystem: mechanics.NumericHamiltonianSystem
+      NormalModes: mechanics.NormalModes
+      FreeRigidBody: mechanics.FreeRigidBody
+      HeavySymmetricTop: mechanics.HeavySymmetricTop
+      Explorer: mechanics.widgets.Explorer
+      IntegrationError: mechanics.IntegrationError
+    # Nitpicky (-n) checks every cross-reference. Type words of the docstrings that name no
+    # object of this book (Python, numpy, scipy, sympy, matplotlib and ipywidgets types, and
+    # numpydoc's words like "array_like" or "shape (N,)") cannot be linked offline: listed here.
+    nitpick_ignore_regex:
+      # other libraries' objects (no intersphinx offline: the book loads and links nothing outside)
+      - ["py:.*", "(numpy|np|scipy|sympy|sp|matplotlib|mpl|ipywidgets|IPython|numba|math|typing|collections)(\\..*)?"]
+      # Python's constants in prose (``True``) and private helpers named in a docstring
+      - ["py:obj", "True|False|None|Ellipsis|NotImplemented"]
+      - ["py:.*", "(.*\\.)?_[A-Za-z]\\w*"]
+      # numpydoc type words: every lower-case type ("float", "array_like", "sequences", "callable",
+      # "sympy expression") and the other libraries' class names used bare in the docstrings
+      - ["py:class", "[a-z_][a-z0-9_ ]*"]
+      - ["py:class", "(ndarray|Matrix|Symbol|Function|Expr|Eq|Basic|Figure|Axes|Axes3D|Artist|Line2D|Widget|VBox|HBox|Output|Image|HTML|FuncAnimation|Callable|Sequence|Iterable|Mapping|Path|PathLike|ODEResult|OdeResult|CPUDispatcher|Dispatcher)"]
+      # napoleon's pieces of "ndarray, shape (N, 3)", "{'body', 'space'}", "float, default 1.0"
+      - ["py:class", ".*[ ,()=<>\\[\\]{}'\"].*|\\.\\.\\.|[A-Za-z]|[0-9.e+-]+"]

@@ -36,4 +36,13 @@ parts:
       - file: book/A1_matlab_listings
       - file: book/A2_long_time_integration
       - file: book/errata
+      # the API reference of the library, grouped by task (pages generated from the docstrings)
+      - file: book/api/index
+        sections:
+          - file: book/api/derive
+          - file: book/api/simulate
+          - file: book/api/analyse
+          - file: book/api/systems
+          - file: book/api/rigid_bodies
+          - file: book/api/draw
       - file: book/references

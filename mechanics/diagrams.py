@@ -751,7 +751,7 @@ def rigid_body_frames(*, phi=0.5, theta=0.55, psi=0.35, half_widths=(0.6, 0.38, 
     -------
     matplotlib.figure.Figure
         Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``, ``$O$``;
-        body axes with gids ``"body-1"``..``"body-3"``.
+        body axes with gids ``"body-1"`` to ``"body-3"``.
     """
     from .rotations import euler_matrix
 

@@ -1,0 +1,134 @@
+"""Cross-references to the API reference appendix (book/api/) by object, not by spelling.
+
+The appendix documents each object once, under the name the package exports it by
+(``mechanics.simulate``, ``mechanics.rotations.hat``). Docstrings and chapters refer to the same
+objects by other names: the module that defines them (``mechanics.integrate.simulate``), the
+re-exporting module (``mechanics.rigid_body.hat``) or a short name inside their own module
+(``:func:`euler_matrix```). Sphinx's Python domain knows only the documented spelling, so each of
+these would be a broken reference under ``-n``. This extension resolves such a reference by
+importing the object it names and linking to the entry that documents the *same object*; a
+method or attribute without an entry of its own links to its class's entry. References it cannot
+resolve stay broken (and fail the strict build), so a wrong name is still caught.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import sys
+
+from sphinx.application import Sphinx
+from sphinx.util.nodes import make_refnode
+
+_MISSING = object()
+
+
+def _attr(owner, name):
+    """``owner.name`` without triggering descriptors (a property object, not its value)."""
+    if inspect.isclass(owner):
+        for klass in owner.__mro__:
+            if name in vars(klass):
+                return vars(klass)[name]
+        return _MISSING
+    value = getattr(owner, name, _MISSING)
+    if value is _MISSING and inspect.ismodule(owner):
+        try:
+            value = importlib.import_module(f"{owner.__name__}.{name}")
+        except ImportError:
+            value = _MISSING
+    return value
+
+
+def lookup(dotted: str):
+    """``[(object, name), ...]`` along ``dotted`` (a module, then attributes), or None if it names nothing."""
+    parts = dotted.split(".")
+    for split in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:split]))
+        except ImportError:
+            continue
+        chain = [(obj, ".".join(parts[:split]))]
+        for name in parts[split:]:
+            obj = _attr(obj, name)
+            if obj is _MISSING:
+                return None
+            chain.append((obj, name))
+        return chain
+    return None
+
+
+def _key(obj):
+    return id(getattr(obj, "__func__", obj))
+
+
+def _entries(env) -> dict:
+    """id(object) -> documented full name, for every object the Python domain documents."""
+    cache = getattr(env, "_api_reference_entries", None)
+    objects = env.domains["py"].objects
+    if cache is None or cache[0] != len(objects):
+        found = {}
+        for name, entry in objects.items():
+            if entry.objtype == "module" or getattr(entry, "aliased", False):
+                continue
+            chain = lookup(name)
+            if chain and len(chain) > 1:
+                (owner, _), (obj, attr) = chain[-2], chain[-1]
+                # constants are keyed by owner and name too: equal numbers need not be one object
+                found.setdefault((_key(owner), attr), name)
+                if not isinstance(obj, (int, float, complex, str, bytes, bool, tuple, type(None))):
+                    found.setdefault(_key(obj), name)
+        cache = (len(objects), found)
+        env._api_reference_entries = cache
+    return cache[1]
+
+
+def _candidates(target: str, module: str | None, klass: str | None):
+    target = target.lstrip(".~")
+    if module and klass:
+        yield f"{module}.{klass}.{target}"
+    if module:
+        yield f"{module}.{target}"
+    yield target
+    if not target.startswith("mechanics"):
+        yield f"mechanics.{target}"
+    if "." not in target:
+        # a short name in a docstring documented under a re-export (``euler_matrix`` in the
+        # docstring of ``mechanics.euler_angles``): the one object of that name in the package
+        found = {}
+        for name, mod in list(sys.modules.items()):
+            if (name == "mechanics" or name.startswith("mechanics.")) and hasattr(mod, target):
+                found.setdefault(_key(getattr(mod, target)), f"{name}.{target}")
+        if len(found) == 1:
+            yield next(iter(found.values()))
+    if module and klass:
+        # an instance attribute (set in __init__, so not in the class): the class's entry
+        yield f"{module}.{klass}"
+
+
+def resolve(app: Sphinx, env, node, contnode):
+    if node.get("refdomain") != "py":
+        return None
+    target = node.get("reftarget", "")
+    if not target or target.rpartition(".")[2].startswith("_"):
+        return None
+    entries = _entries(env)
+    for dotted in _candidates(target, node.get("py:module"), node.get("py:class")):
+        chain = lookup(dotted)
+        if not chain or not chain[0][1].startswith("mechanics"):
+            continue
+        # the object itself, else the nearest documented owner (a method -> its class)
+        for depth in range(len(chain) - 1, 0, -1):
+            (owner, _), (obj, attr) = chain[depth - 1], chain[depth]
+            name = entries.get((_key(owner), attr))
+            if name is None and not isinstance(obj, (int, float, complex, str, bytes, bool, tuple, type(None))):
+                name = entries.get(_key(obj))
+            if name:
+                entry = env.domains["py"].objects[name]
+                return make_refnode(app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name)
+        return None
+    return None
+
+
+def setup(app: Sphinx):
+    app.connect("missing-reference", resolve)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
