@@ -40,21 +40,21 @@ def _attr(owner, name):
 
 
 def lookup(dotted: str):
-    """``[(object, name), ...]`` along ``dotted`` (a module, then attributes), or None if it names nothing."""
+    """``[(object, name), ...]`` along ``dotted``, as Python's attribute access reads it (an attribute
+    of a package wins over its submodule of the same name: ``mechanics.action`` is the function), or
+    None if it names nothing."""
     parts = dotted.split(".")
-    for split in range(len(parts), 0, -1):
-        try:
-            obj = importlib.import_module(".".join(parts[:split]))
-        except ImportError:
-            continue
-        chain = [(obj, ".".join(parts[:split]))]
-        for name in parts[split:]:
-            obj = _attr(obj, name)
-            if obj is _MISSING:
-                return None
-            chain.append((obj, name))
-        return chain
-    return None
+    try:
+        obj = importlib.import_module(parts[0])
+    except ImportError:
+        return None
+    chain = [(obj, parts[0])]
+    for name in parts[1:]:
+        obj = _attr(obj, name)
+        if obj is _MISSING:
+            return None
+        chain.append((obj, name))
+    return chain
 
 
 def _key(obj):
@@ -114,7 +114,7 @@ def resolve(app: Sphinx, env, node, contnode):
     entries = _entries(env)
     for dotted in _candidates(target, node.get("py:module"), node.get("py:class")):
         chain = lookup(dotted)
-        if not chain or not chain[0][1].startswith("mechanics"):
+        if not chain or chain[0][1] != "mechanics":
             continue
         # the object itself, else the nearest documented owner (a method -> its class)
         for depth in range(len(chain) - 1, 0, -1):

@@ -45,6 +45,21 @@ def check_principal_moments(I1, I2, I3, *, rtol: float = 1e-12) -> tuple[float, 
     ------
     ValueError
         If a moment is not positive, or a triangle inequality is violated.
+
+    Returns
+    -------
+    (I1, I2, I3) : tuple of float
+        The moments as floats, in the order given.
+
+    Examples
+    --------
+    >>> from mechanics.rigid_body import check_principal_moments
+    >>> check_principal_moments(1, 2, 3)
+    (1.0, 2.0, 3.0)
+    >>> check_principal_moments(1.0, 1.0, 3.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: moments violate the triangle inequality I1 + I2 >= I3: 1 + 1 < 3 (no rigid body has such moments)
     """
     I1 = positive("I1", I1)
     I2 = positive("I2", I2)
@@ -77,6 +92,15 @@ def inertia_tensor(points, masses) -> np.ndarray:
     ------
     ValueError
         For a wrong shape, non-finite entries or a negative mass.
+
+    Examples
+    --------
+    >>> from mechanics.rigid_body import inertia_tensor
+    >>> # two 1 kg masses at x = +-1 m: no moment about the x axis, 2 kg m^2 about y and z
+    >>> inertia_tensor([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], 1.0)
+    array([[0., 0., 0.],
+           [0., 2., 0.],
+           [0., 0., 2.]])
     """
     r = finite_array("points", points, shape=(None, 3))
     m = finite_array("masses", masses)
@@ -112,6 +136,18 @@ def principal_axes(I, *, atol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
     ------
     ValueError
         If ``I`` is not a finite symmetric 3 x 3 matrix.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.rigid_body import principal_axes
+    >>> moments, axes = principal_axes(np.diag([3.0, 1.0, 2.0]))
+    >>> moments
+    array([1., 2., 3.])
+    >>> np.round(np.abs(axes), 12)
+    array([[0., 0., 1.],
+           [1., 0., 0.],
+           [0., 1., 0.]])
     """
     I = finite_array("I", I, shape=(3, 3))
     scale = max(np.max(np.abs(I)), np.finfo(float).tiny)
@@ -127,6 +163,29 @@ def disc_inertia(m, r) -> tuple[float, float, float]:
     """Uniform thin disc of mass ``m`` (kg) and radius ``r`` (m); e3 is the disc's axis.
 
     Returns ``(m r^2/4, m r^2/4, m r^2/2)`` in kg m^2.
+
+    Parameters
+    ----------
+    m : float
+        Mass in kg, > 0.
+    r : float
+        Radius in m, > 0.
+
+    Returns
+    -------
+    (I1, I2, I3) : tuple of float
+        ``(m r^2/4, m r^2/4, m r^2/2)`` in kg m^2 about the centre.
+
+    Raises
+    ------
+    ValueError
+        If ``m`` or ``r`` is not a positive finite number.
+
+    Examples
+    --------
+    >>> from mechanics.rigid_body import disc_inertia
+    >>> disc_inertia(2.0, 0.5)
+    (0.125, 0.125, 0.25)
     """
     m = positive("m", m)
     r = positive("r", r)
@@ -138,6 +197,29 @@ def thin_hoop_inertia(m, R) -> tuple[float, float, float]:
 
     e3 is the axis through the centre perpendicular to the hoop's plane.
     Returns ``(m R^2/2, m R^2/2, m R^2)`` in kg m^2.
+
+    Parameters
+    ----------
+    m : float
+        Mass in kg, > 0.
+    R : float
+        Radius in m, > 0.
+
+    Returns
+    -------
+    (I1, I2, I3) : tuple of float
+        ``(m R^2/2, m R^2/2, m R^2)`` in kg m^2 about the centre.
+
+    Raises
+    ------
+    ValueError
+        If ``m`` or ``R`` is not a positive finite number.
+
+    Examples
+    --------
+    >>> from mechanics.rigid_body import thin_hoop_inertia
+    >>> thin_hoop_inertia(1.0, 2.0)
+    (2.0, 2.0, 4.0)
     """
     m = positive("m", m)
     R = positive("R", R)
@@ -155,6 +237,19 @@ def solid_torus_inertia(m, R, r) -> tuple[float, float, float]:
         Major radius (centre of the tube to the symmetry axis e3), in m.
     r : float
         Minor radius (radius of the tube), in m, ``0 <= r <= R``; ``r = 0`` is the thin hoop.
+
+    Raises
+    ------
+    ValueError
+        If ``m`` or ``R`` is not positive, ``r`` is negative, or ``r > R``.
+
+    Examples
+    --------
+    >>> from mechanics.rigid_body import solid_torus_inertia, thin_hoop_inertia
+    >>> solid_torus_inertia(1.0, 1.0, 0.0) == thin_hoop_inertia(1.0, 1.0)
+    True
+    >>> solid_torus_inertia(1.0, 1.0, 0.1)
+    (0.50625, 0.50625, 1.0075)
 
     Returns
     -------
@@ -175,6 +270,24 @@ def cuboid_inertia(m, a, b, c) -> tuple[float, float, float]:
 
     The side ``a`` lies along e1, ``b`` along e2 and ``c`` along e3 (axes through the
     centre, parallel to the edges). One side may be zero (a flat plate).
+
+    Parameters
+    ----------
+    m : float
+        Mass in kg, > 0.
+    a, b, c : float
+        Side lengths in m along e1, e2, e3, >= 0.
+
+    Raises
+    ------
+    ValueError
+        If ``m`` is not positive or a side is negative or not finite.
+
+    Examples
+    --------
+    >>> from mechanics.rigid_body import cuboid_inertia
+    >>> [round(x, 6) for x in cuboid_inertia(12.0, 1.0, 2.0, 3.0)]
+    [13.0, 10.0, 5.0]
 
     Returns
     -------
