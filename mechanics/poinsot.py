@@ -42,7 +42,38 @@ def _traj(traj):
 
 
 def invariable_plane_normal(body, traj) -> np.ndarray:
-    """Unit normal ``n = L / |L|`` of the invariable plane (space components), from the first sample."""
+    """Unit normal ``n = L / |L|`` of the invariable plane (space components), from the first sample.
+
+    Parameters
+    ----------
+    body : FreeRigidBody
+        The body.
+    traj : Trajectory
+        A trajectory of ``body.simulate`` (7 state rows: body angular velocity, quaternion).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        The unit vector ``L / |L|`` in space components (from the first sample; ``L`` is conserved).
+
+    Raises
+    ------
+    ValueError
+        If ``body`` is not a :class:`~mechanics.FreeRigidBody` or ``traj`` not one of its trajectories, or the body does not rotate (``L = 0``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import FreeRigidBody, invariable_plane_normal
+    >>> body = FreeRigidBody(1.0, 2.0, 3.0)
+    >>> traj = body.simulate([0.1, 2.0, 0.1], (0.0, 5.0), t_eval=np.linspace(0.0, 5.0, 51))
+    >>> n = invariable_plane_normal(body, traj)
+    >>> round(float(np.linalg.norm(n)), 12)
+    1.0
+    >>> L_end = body.angular_momentum_space(traj.y[:, -1])
+    >>> bool(np.allclose(L_end / np.linalg.norm(L_end), n, atol=1e-8))  # L is fixed in space
+    True
+    """
     body, traj = _body(body), _traj(traj)
     L = body.angular_momentum_space(traj.y[:, 0])
     norm = np.linalg.norm(L)
@@ -56,6 +87,36 @@ def invariable_plane_distance(body, traj) -> np.ndarray:
 
     Constant along an exact motion (both ``T`` and ``|L|`` are conserved); its spread along a
     simulated one measures the integration error.
+
+    Parameters
+    ----------
+    body : FreeRigidBody
+        The body.
+    traj : Trajectory
+        A trajectory of ``body.simulate`` (7 state rows: body angular velocity, quaternion).
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        ``2 T / |L|`` at each sample, rad/s.
+
+    Raises
+    ------
+    ValueError
+        If ``body`` is not a :class:`~mechanics.FreeRigidBody` or ``traj`` not one of its trajectories.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import FreeRigidBody, invariable_plane_distance
+    >>> body = FreeRigidBody(1.0, 2.0, 3.0)
+    >>> traj = body.simulate([0.1, 2.0, 0.1], (0.0, 5.0), t_eval=np.linspace(0.0, 5.0, 51))
+    >>> d = invariable_plane_distance(body, traj)
+    >>> w = np.array([0.1, 2.0, 0.1]); I = np.array([1.0, 2.0, 3.0])
+    >>> round(float(d[0]), 6), round(float(np.sum(I * w**2) / np.linalg.norm(I * w)), 6)
+    (2.003748, 2.003748)
+    >>> bool(np.ptp(d) < 1e-8 * d[0])  # constant along the motion
+    True
     """
     body, traj = _body(body), _traj(traj)
     T = body.energy(traj)
@@ -68,6 +129,34 @@ def contact_point(body, traj) -> np.ndarray:
 
     Shape ``(3, N)``, rad/s. It lies on the plane (``omega_space . n = 2 T / |L|``) and, in body
     components, on the energy ellipsoid ``omega . I omega = 2 T``.
+
+    Parameters
+    ----------
+    body : FreeRigidBody
+        The body.
+    traj : Trajectory
+        A trajectory of ``body.simulate`` (7 state rows: body angular velocity, quaternion).
+
+    Returns
+    -------
+    ndarray, shape (3, N)
+        The angular velocity in space components, rad/s, at each sample.
+
+    Raises
+    ------
+    ValueError
+        If ``body`` is not a :class:`~mechanics.FreeRigidBody` or ``traj`` not one of its trajectories.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import FreeRigidBody, contact_point, invariable_plane_distance, invariable_plane_normal
+    >>> body = FreeRigidBody(1.0, 2.0, 3.0)
+    >>> traj = body.simulate([0.1, 2.0, 0.1], (0.0, 5.0), t_eval=np.linspace(0.0, 5.0, 51))
+    >>> w = contact_point(body, traj)
+    >>> n = invariable_plane_normal(body, traj)
+    >>> bool(np.allclose(n @ w, invariable_plane_distance(body, traj), rtol=1e-8))  # on the plane
+    True
     """
     body, traj = _body(body), _traj(traj)
     return body.angular_velocity_space(traj)
@@ -75,6 +164,30 @@ def contact_point(body, traj) -> np.ndarray:
 
 def herpolhode(body, traj) -> np.ndarray:
     """The herpolhode: the contact point in coordinates of the invariable plane.
+
+    Parameters
+    ----------
+    body : FreeRigidBody
+        The body.
+    traj : Trajectory
+        A trajectory of ``body.simulate`` (7 state rows: body angular velocity, quaternion).
+
+    Raises
+    ------
+    ValueError
+        If ``body`` is not a :class:`~mechanics.FreeRigidBody` or ``traj`` not one of its trajectories, or the body does not rotate.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import FreeRigidBody, herpolhode
+    >>> body = FreeRigidBody(1.0, 2.0, 3.0)
+    >>> traj = body.simulate([0.1, 2.0, 0.1], (0.0, 5.0), t_eval=np.linspace(0.0, 5.0, 51))
+    >>> uv = herpolhode(body, traj)
+    >>> uv.shape
+    (2, 51)
+    >>> round(float(uv[1, 0]), 12)  # the first point lies on the e_u axis
+    0.0
 
     Returns
     -------
@@ -121,6 +234,20 @@ def symmetric_top_cone_angles(I1, I3, omega_perp, omega3):
     -------
     (alpha, theta, space) : tuple of float
         Body-cone half-angle, angle between L and the axis, and space-cone half-angle.
+
+    Raises
+    ------
+    ValueError
+        If ``I1``, ``I3`` or ``omega3`` is not positive, or ``omega_perp`` is negative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import symmetric_top_cone_angles
+    >>> # a flat disc (I3 = 2 I1): L leans half as far from the axis as omega does
+    >>> alpha, theta, space = symmetric_top_cone_angles(1.0, 2.0, 1.0, 1.0)
+    >>> [round(float(np.degrees(a)), 4) for a in (alpha, theta, space)]
+    [45.0, 26.5651, 18.4349]
     """
     I1, I3 = positive("I1", I1), positive("I3", I3)
     w_perp = float(finite_array("omega_perp", omega_perp, shape=()))

@@ -77,6 +77,16 @@ def free_top_period(I1, I2, I3, energy, L) -> float:
     ------
     ValueError
         For unphysical moments, or ``L^2`` outside ``[2 E Imin, 2 E Imax]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import free_top_period
+    >>> # a symmetric top (I1 = I2 = 1, I3 = 2) precesses in the body at Omega = (I3 - I1) omega3 / I1
+    >>> w = np.array([0.5, 0.0, 1.0]); I = np.array([1.0, 1.0, 2.0])
+    >>> T = free_top_period(*I, 0.5 * np.sum(I * w**2), np.linalg.norm(I * w))
+    >>> round(T, 10), round(2 * np.pi / 1.0, 10)
+    (6.2831853072, 6.2831853072)
     """
     Ia, Ib, Ic = sorted(check_principal_moments(I1, I2, I3))
     E = positive("energy", energy)
@@ -118,6 +128,26 @@ def intermediate_axis_flip_period(I1, I2, I3, omega0) -> float:
         Principal moments (kg m^2), in the order of the components of ``omega0``.
     omega0 : array_like, shape (3,)
         Initial body angular velocity in rad/s.
+
+    Returns
+    -------
+    float
+        The period of ``omega`` (body components) in s; ``inf`` exactly on the separatrix.
+
+    Raises
+    ------
+    ValueError
+        For unphysical moments or a non-finite ``omega0`` of the wrong shape.
+
+    Examples
+    --------
+    >>> from mechanics import FreeRigidBody, intermediate_axis_flip_period
+    >>> T = intermediate_axis_flip_period(1.0, 2.0, 3.0, [0.01, 2.0, 0.01])
+    >>> round(T, 4)
+    21.9551
+    >>> traj = FreeRigidBody(1.0, 2.0, 3.0).simulate([0.01, 2.0, 0.01], (0.0, T), rtol=1e-10, atol=1e-12)
+    >>> [round(float(x), 4) for x in traj.y[:3, -1]]  # omega is back where it started
+    [0.01, 2.0, 0.01]
     """
     I = np.array(check_principal_moments(I1, I2, I3))
     w = finite_array("omega0", omega0, shape=(3,))
@@ -280,6 +310,35 @@ def energy_ellipsoid(I1, I2, I3, energy, *, n: int = 25):
 
     Returns ``(X, Y, Z)``, arrays of shape (n, 2n) of ``omega`` components (rad/s), for
     ``plot_surface``/``plot_wireframe``; the semi-axes are ``sqrt(2 E / I_a)``.
+
+    Parameters
+    ----------
+    I1, I2, I3 : float
+        Principal moments in kg m^2.
+    energy : float
+        Kinetic energy ``E > 0`` in J.
+    n : int
+        Mesh resolution (``n`` latitudes, ``2 n`` longitudes).
+
+    Returns
+    -------
+    X, Y, Z : ndarray, shape (n, 2n)
+        The components ``omega1, omega2, omega3`` (rad/s) of points on the ellipsoid.
+
+    Raises
+    ------
+    ValueError
+        For non-positive moments or energy, or ``n < 2``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.rigid_body import energy_ellipsoid
+    >>> X, Y, Z = energy_ellipsoid(1.0, 2.0, 3.0, 1.0, n=10)
+    >>> X.shape
+    (10, 20)
+    >>> bool(np.allclose(1.0 * X**2 + 2.0 * Y**2 + 3.0 * Z**2, 2.0))
+    True
     """
     I = check_principal_moments(I1, I2, I3)
     E = positive("energy", energy)
@@ -295,6 +354,36 @@ def polhode(I1, I2, I3, omega0, *, n_points: int = 400, t_max=None, **options) -
     ``omega`` stays on the intersection of the energy ellipsoid with the ellipsoid
     ``|I omega|^2 = L^2``. Euler's equations are integrated over one exact period
     (:func:`intermediate_axis_flip_period`), or over ``t_max`` if given (needed on the separatrix).
+
+    Parameters
+    ----------
+    I1, I2, I3 : float
+        Principal moments in kg m^2, in the order of the components of ``omega0``.
+    omega0 : array_like, shape (3,)
+        Initial body angular velocity in rad/s.
+    n_points : int
+        Number of samples, evenly spaced in time.
+    t_max : float, optional
+        Time span in s; by default one period (:func:`intermediate_axis_flip_period`).
+    **options
+        Passed on to :func:`mechanics.simulate` (e.g. ``rtol``).
+
+    Raises
+    ------
+    ValueError
+        For unphysical moments, a bad ``omega0`` or ``n_points``, or an infinite period (the
+        separatrix) without ``t_max``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.rigid_body import polhode
+    >>> w = polhode(1.0, 2.0, 3.0, [0.3, 1.0, 0.5], n_points=100)
+    >>> w.shape
+    (3, 100)
+    >>> energy = 0.5 * np.einsum('i,in->n', [1.0, 2.0, 3.0], w**2)
+    >>> bool(np.ptp(energy) < 1e-7)  # on the energy ellipsoid all the way round
+    True
 
     Returns
     -------
