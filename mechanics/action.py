@@ -54,7 +54,19 @@ _STEP2 = 1.2e-4
 
 
 class StationaryPathError(RuntimeError):
-    """Raised when the root finder does not find a stationary path; the message says why."""
+    """Raised when the root finder does not find a stationary path; the message says why.
+
+    Examples
+    --------
+    >>> from mechanics import StationaryPathError
+    >>> issubclass(StationaryPathError, RuntimeError)
+    True
+    >>> try:
+    ...     raise StationaryPathError("the root finder did not converge")
+    ... except RuntimeError as exc:
+    ...     print(type(exc).__name__, exc)
+    StationaryPathError the root finder did not converge
+    """
 
 
 # -- shapes and validation -------------------------------------------------------------------
@@ -275,6 +287,22 @@ def action_hessian(lagrangian: Callable, t, q) -> np.ndarray:
         block tridiagonal. The second derivatives of ``L`` are central finite
         differences (relative accuracy about ``1e-7``).
 
+    Raises
+    ------
+    ValueError
+        As :func:`action`, and if ``t`` has fewer than 3 samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import action_hessian
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> H = action_hessian(lambda t, q, qd: qd**2 / 2, t, np.zeros(5))  # free particle, m = 1 kg
+    >>> np.round(H, 6)  # 1/h times the second difference
+    array([[ 8., -4.,  0.],
+           [-4.,  8., -4.],
+           [ 0., -4.,  8.]])
+
     See Also
     --------
     second_variation_eigenvalues : its eigenvalues, normalised to the time grid.
@@ -317,6 +345,17 @@ def second_variation_eigenvalues(lagrangian: Callable, t, q) -> np.ndarray:
     ndarray, shape (n (N-2),)
         Eigenvalues in ascending order, in units of ``L`` per unit of ``q``
         squared (N/m for ``L`` in J and ``q`` in m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import second_variation_eigenvalues, stationary_path
+    >>> L = lambda t, q, qd: qd**2 / 2 - q**2 / 2  # oscillator, m = 1 kg, omega = 1 rad/s
+    >>> for T in (2.0, 4.0):  # a minimum below T = pi, a saddle above
+    ...     t, q = stationary_path(L, 1.0, 0.5, 0.0, T, n=200)
+    ...     print(T, round(float(second_variation_eigenvalues(L, t, q)[0]), 3), round((np.pi / T)**2 - 1, 3))
+    2.0 1.467 1.467
+    4.0 -0.383 -0.383
     """
     t_arr = finite_array("t", t, ndim=1)
     H = action_hessian(lagrangian, t, q)

@@ -59,6 +59,19 @@ def as_plain_symbols(expr, coordinates: Sequence, t, q_symbols: Sequence, u_symb
     -------
     sympy expression or Matrix
         ``expr`` with ``q`` and ``q'`` as independent plain symbols; ``t`` stays.
+
+    Raises
+    ------
+    ValueError
+        If ``coordinates`` are not functions of ``t``, or the symbol lists have the wrong length.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics.coordinates import as_plain_symbols
+    >>> t, q, u = sp.symbols('t q u'); x = sp.Function('x')(t)
+    >>> as_plain_symbols(x.diff(t)**2 / 2 - x**2 / 2, [x], t, [q], [u])
+    -q**2/2 + u**2/2
     """
     coords = _functions(coordinates, t)
     if len(q_symbols) != len(coords) or len(u_symbols) != len(coords):
@@ -86,6 +99,22 @@ def substitute_coordinates(expr, old_coordinates: Sequence, new_expressions: Seq
     -------
     sympy expression or Matrix
         ``expr`` with every ``d^k x^A/dt^k`` replaced by the total derivative of ``x^A(q(t), t)``.
+
+    Raises
+    ------
+    ValueError
+        If the number of ``new_expressions`` differs from the number of old coordinates, the
+        coordinates are not functions of ``t``, or ``max_order`` is negative.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics.coordinates import substitute_coordinates
+    >>> t = sp.Symbol('t'); r, phi = sp.Function('r')(t), sp.Function('phi')(t)
+    >>> x, y = sp.Function('x')(t), sp.Function('y')(t)
+    >>> T = (x.diff(t)**2 + y.diff(t)**2) / 2
+    >>> sp.simplify(substitute_coordinates(T, [x, y], [r * sp.cos(phi), r * sp.sin(phi)], t))
+    r(t)**2*Derivative(phi(t), t)**2/2 + Derivative(r(t), t)**2/2
     """
     old = _functions(old_coordinates, t, "old_coordinates")
     new = [sp.sympify(e) for e in new_expressions]
@@ -100,7 +129,38 @@ def substitute_coordinates(expr, old_coordinates: Sequence, new_expressions: Seq
 
 
 def transformation_jacobian(new_expressions: Sequence, coordinates: Sequence, t) -> sp.Matrix:
-    """Jacobian ``J[A, a] = dx^A/dq_a`` of ``x^A(q(t), t)``, shape ``(len(x), len(q))``."""
+    """Jacobian ``J[A, a] = dx^A/dq_a`` of ``x^A(q(t), t)``, shape ``(len(x), len(q))``.
+
+    Parameters
+    ----------
+    new_expressions : sequence of sympy expressions
+        ``x^A(q(t), t)``, the old coordinates in terms of the new ones.
+    coordinates : sequence of sympy functions of ``t``
+        The new coordinates ``q_a(t)``.
+    t : sympy Symbol
+        The time.
+
+    Returns
+    -------
+    sympy.Matrix, shape (len(new_expressions), len(coordinates))
+        ``J[A, a] = dx^A/dq_a``.
+
+    Raises
+    ------
+    ValueError
+        If ``coordinates`` are not functions of ``t``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics.coordinates import transformation_jacobian
+    >>> t = sp.Symbol('t'); r, phi = sp.Function('r')(t), sp.Function('phi')(t)
+    >>> x, y = sp.Function('x')(t), sp.Function('y')(t)
+    >>> transformation_jacobian([r * sp.cos(phi), r * sp.sin(phi)], [r, phi], t)
+    Matrix([
+    [cos(phi(t)), -r(t)*sin(phi(t))],
+    [sin(phi(t)),  r(t)*cos(phi(t))]])
+    """
     coords = _functions(coordinates, t)
     return sp.Matrix(list(new_expressions)).jacobian(coords)
 
@@ -123,6 +183,21 @@ def chain_rule_residuals(new_expressions: Sequence, coordinates: Sequence, t) ->
         ``"dots_cancel"``: ``d x'^A/d q'_a - d x^A/d q_a``, shape ``(N, n)``;
         ``"commute"``: ``d x'^A/d q_a - d/dt (d x^A/d q_a)``, shape ``(N, n)``.
         Each is simplified and is the zero matrix for every smooth change of coordinates.
+
+    Raises
+    ------
+    ValueError
+        If ``coordinates`` are not functions of ``t``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics.coordinates import chain_rule_residuals
+    >>> t = sp.Symbol('t'); r, phi = sp.Function('r')(t), sp.Function('phi')(t)
+    >>> x, y = sp.Function('x')(t), sp.Function('y')(t)
+    >>> res = chain_rule_residuals([r * sp.cos(phi), r * sp.sin(phi)], [r, phi], t)
+    >>> sorted(res), all(m.is_zero_matrix for m in res.values())
+    (['commute', 'dots_cancel', 'velocity'], True)
     """
     coords = _functions(coordinates, t)
     n = len(coords)
@@ -163,6 +238,25 @@ def covariance_residual(L_old, old_coordinates: Sequence, new_expressions: Seque
     sympy Matrix, shape ``(n, 1)``
         ``E_q - J^T E_x(q)``, simplified, with ``E = d/dt dL/dq' - dL/dq`` computed by
         :func:`mechanics.euler_lagrange` in each set of coordinates and ``L_q = L_x(x(q, t))``.
+
+    Raises
+    ------
+    ValueError
+        If the coordinates are not functions of ``t`` or the numbers of expressions and old
+        coordinates differ.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics.coordinates import covariance_residual
+    >>> t = sp.Symbol('t'); r, phi = sp.Function('r')(t), sp.Function('phi')(t)
+    >>> x, y = sp.Function('x')(t), sp.Function('y')(t)
+    >>> m, k = sp.symbols('m k', positive=True)
+    >>> L = m * (x.diff(t)**2 + y.diff(t)**2) / 2 + k / sp.sqrt(x**2 + y**2)
+    >>> covariance_residual(L, [x, y], [r * sp.cos(phi), r * sp.sin(phi)], [r, phi], t)
+    Matrix([
+    [0],
+    [0]])
     """
     old = _functions(old_coordinates, t, "old_coordinates")
     coords = _functions(coordinates, t)

@@ -2,7 +2,7 @@
 Examples run.
 
 Complete means: a ``Parameters`` section when the object takes parameters (a class: its
-constructor's), a ``Returns`` section for a function that returns a value, a ``Raises`` section
+constructor's, or ``Attributes`` for its fields), a ``Returns`` section for a function that returns a value, a ``Raises`` section
 when its own body raises, and an ``Examples`` section with at least one doctest. The examples
 are run here with :mod:`doctest` (matplotlib on the Agg backend, so no figure is shown), so the
 reference page never shows an example that no longer works.
@@ -89,7 +89,11 @@ def problems(obj) -> list[str]:
         return ["no docstring"]
     have = sections(doc)
     missing = []
-    if _takes_parameters(obj) and "Parameters" not in have:
+    # a class may document its constructor's arguments as Attributes (a dataclass's fields);
+    # an exception takes its message only
+    exception = inspect.isclass(obj) and issubclass(obj, BaseException)
+    wanted = {"Parameters", "Attributes"} if inspect.isclass(obj) else {"Parameters"}
+    if _takes_parameters(obj) and not exception and not have & wanted:
         missing.append("Parameters")
     if inspect.isclass(obj):
         node = _function_node(obj.__init__) if "__init__" in vars(obj) else None
