@@ -53,6 +53,25 @@ def total_derivative(system: LagrangianSystem, expr):
     sympy expression
         ``dH/dt`` by the chain rule, with every ``q_a''`` replaced by the acceleration from the
         equations of motion (not simplified). ``expr`` is conserved when this simplifies to 0.
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not a :class:`~mechanics.LagrangianSystem`.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, total_derivative
+    >>> t = sp.Symbol('t'); m, g, l = sp.symbols('m g l', positive=True)
+    >>> theta, phi = sp.Function('theta')(t), sp.Function('phi')(t)
+    >>> # the spherical pendulum: phi is cyclic, and L does not depend on t
+    >>> L = m * l**2 * (theta.diff(t)**2 + sp.sin(theta)**2 * phi.diff(t)**2) / 2 + m * g * l * sp.cos(theta)
+    >>> pendulum = LagrangianSystem(L, [theta, phi], t)
+    >>> sp.simplify(total_derivative(pendulum, m * l**2 * sp.sin(theta)**2 * phi.diff(t)))  # p_phi is conserved
+    0
+    >>> sp.simplify(total_derivative(pendulum, phi.diff(t)) + 2 * phi.diff(t) * theta.diff(t) / sp.tan(theta))  # phi'' = -2 theta' phi' cot(theta)
+    0
     """
     system = _check_system(system)
     t = system.t
@@ -75,6 +94,23 @@ def partial_t(system: LagrangianSystem, expr):
     sympy expression
         ``dH/dt`` at fixed ``(q, q')``, written again in ``q(t)``, ``q'(t)``. Zero when ``expr``
         does not depend on ``t`` explicitly (which does **not** make it conserved).
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not a :class:`~mechanics.LagrangianSystem`.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, partial_t
+    >>> t = sp.Symbol('t'); m, g, l = sp.symbols('m g l', positive=True)
+    >>> theta, phi = sp.Function('theta')(t), sp.Function('phi')(t)
+    >>> # the spherical pendulum: phi is cyclic, and L does not depend on t
+    >>> L = m * l**2 * (theta.diff(t)**2 + sp.sin(theta)**2 * phi.diff(t)**2) / 2 + m * g * l * sp.cos(theta)
+    >>> pendulum = LagrangianSystem(L, [theta, phi], t)
+    >>> partial_t(pendulum, t * theta.diff(t) + theta**2)
+    Derivative(theta(t), t)
     """
     system = _check_system(system)
     n = len(system.coordinates)
@@ -108,6 +144,20 @@ def noether_charge(system: LagrangianSystem, transformation, parameter):
     ------
     ValueError
         If the number of components differs from the number of coordinates or ``Q(q, 0) != q``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, noether_charge
+    >>> t = sp.Symbol('t'); m, g, l = sp.symbols('m g l', positive=True)
+    >>> theta, phi = sp.Function('theta')(t), sp.Function('phi')(t)
+    >>> # the spherical pendulum: phi is cyclic, and L does not depend on t
+    >>> L = m * l**2 * (theta.diff(t)**2 + sp.sin(theta)**2 * phi.diff(t)**2) / 2 + m * g * l * sp.cos(theta)
+    >>> pendulum = LagrangianSystem(L, [theta, phi], t)
+    >>> s = sp.Symbol('s')
+    >>> charge, invariance = noether_charge(pendulum, [theta, phi + s], s)  # rotation about the vertical
+    >>> charge, invariance
+    (l**2*m*sin(theta(t))**2*Derivative(phi(t), t), 0)
     """
     system = _check_system(system)
     Q = [sp.sympify(c) for c in transformation]
@@ -130,6 +180,25 @@ def energy_balance_residual(system: LagrangianSystem):
     ``h = sum q' dL/dq' - L`` is the energy function and ``E_a = d/dt dL/dq'_a - dL/dq_a`` the
     Euler-Lagrange expressions; the identity holds by the chain rule alone, for any path, and
     gives ``dh/dt = -dL/dt`` along solutions (``E_a = 0``).
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The system; its ``L`` may depend on ``t`` explicitly.
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not a :class:`~mechanics.LagrangianSystem`.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, energy_balance_residual
+    >>> t = sp.Symbol('t'); m, k, w = sp.symbols('m k omega', positive=True); x = sp.Function('x')(t)
+    >>> driven = LagrangianSystem(m * x.diff(t)**2 / 2 - k * x**2 / 2 + x * sp.cos(w * t), [x], t)
+    >>> energy_balance_residual(driven)
+    0
 
     Returns
     -------
@@ -160,6 +229,23 @@ def energy_balance(system: LagrangianSystem, trajectory: Trajectory, parameter_v
     work : ndarray, shape (N,)
         ``-integral_{t_0}^{t} dL/dt (partial) dt'`` by the trapezoid rule (J); equal to
         ``delta_h`` up to the quadrature and integration error.
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not a :class:`~mechanics.LagrangianSystem`, or ``trajectory`` is not a :class:`~mechanics.Trajectory`.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> from mechanics import LagrangianSystem, energy_balance
+    >>> t = sp.Symbol('t'); x = sp.Function('x')(t)
+    >>> # a spring whose stiffness grows, k(t) = 1 + t / 10 (m = 1 kg): h = T + V is not conserved
+    >>> spring = LagrangianSystem(x.diff(t)**2 / 2 - (1 + t / 10) * x**2 / 2, [x], t)
+    >>> traj = spring.to_numeric().simulate([1.0, 0.0], (0.0, 5.0), t_eval=np.linspace(0.0, 5.0, 2001), rtol=1e-10, atol=1e-12)
+    >>> delta_h, work = energy_balance(spring, traj)
+    >>> round(float(delta_h[-1]), 4), round(float(work[-1]), 4)
+    (0.1054, 0.1054)
     """
     from scipy.integrate import cumulative_trapezoid
 
@@ -180,6 +266,22 @@ def relative_drift(values) -> np.ndarray:
     ------
     ValueError
         If ``values`` is empty, not finite, or identically zero (no scale to compare with).
+
+    Parameters
+    ----------
+    values : array_like, shape (N,)
+        Samples ``I(t_0), I(t_1), ...`` of a quantity that should be conserved.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        ``|I(t_k) - I(t_0)| / max_k |I(t_k)|`` (dimensionless).
+
+    Examples
+    --------
+    >>> from mechanics import relative_drift
+    >>> relative_drift([2.0, 2.01, 1.98])
+    array([0.        , 0.00497512, 0.00995025])
     """
     v = np.asarray(values, dtype=float)
     if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):

@@ -36,6 +36,30 @@ def central_force_lagrangian(coordinates: str = "polar") -> LagrangianSystem:
     """``L = m |v|^2 / 2 + k / r`` in ``"polar"`` ``(r, phi)`` or ``"cartesian"`` ``(x, y)`` coordinates.
 
     Parameters ``m`` (kg) and ``k`` (J m, ``V = -k/r``), sympy symbols of those names.
+
+    Parameters
+    ----------
+    coordinates : {'polar', 'cartesian'}
+        ``(r(t), phi(t))`` or ``(x(t), y(t))``.
+
+    Returns
+    -------
+    LagrangianSystem
+        The system (cached: the same object for the same ``coordinates``).
+
+    Raises
+    ------
+    ValueError
+        If ``coordinates`` is neither ``'polar'`` nor ``'cartesian'``.
+
+    Examples
+    --------
+    >>> from mechanics import central_force_lagrangian
+    >>> polar = central_force_lagrangian('polar')
+    >>> polar.coordinates, polar.cyclic_coordinates
+    ([r(t), phi(t)], [phi(t)])
+    >>> sorted(map(str, polar.parameters))
+    ['k', 'm']
     """
     t = sp.Symbol("t")
     m, k = sp.symbols("m k", positive=True)
@@ -51,7 +75,30 @@ def central_force_lagrangian(coordinates: str = "polar") -> LagrangianSystem:
 
 
 def polar_to_cartesian(y) -> np.ndarray:
-    """Convert polar states ``(r, phi, r', phi')`` (shape ``(4,)`` or ``(4, N)``) to ``(x, y, x', y')``."""
+    """Convert polar states ``(r, phi, r', phi')`` (shape ``(4,)`` or ``(4, N)``) to ``(x, y, x', y')``.
+
+    Parameters
+    ----------
+    y : array_like, shape (4,) or (4, N)
+        Polar states ``(r, phi, r', phi')`` in m, rad, m/s, rad/s.
+
+    Returns
+    -------
+    ndarray, shape (4,) or (4, N)
+        ``(x, y, x', y')`` in m and m/s.
+
+    Raises
+    ------
+    ValueError
+        If ``y`` does not have 4 rows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import polar_to_cartesian
+    >>> np.round(polar_to_cartesian([2.0, np.pi / 2, 0.0, 1.0]), 12) + 0.0  # at (0, 2) m moving in -x
+    array([ 0.,  2., -2.,  0.])
+    """
     s = np.asarray(y, dtype=float)
     if s.ndim == 0 or s.shape[0] != 4:
         raise ValueError(f"y must have shape (4,) or (4, N) = (r, phi, r', phi'), got {s.shape}")
@@ -77,6 +124,13 @@ class CoordinateComparison:
         ``(x, y, x', y')`` from the polar integration (converted) and from the Cartesian one.
     max_difference : float
         ``max |from_polar - cartesian|`` over positions (m).
+
+    Examples
+    --------
+    >>> from mechanics import central_force_in_two_coordinates
+    >>> cmp = central_force_in_two_coordinates([1.0, 0.0, 0.0, 0.8], t_max=5.0, n=101)
+    >>> type(cmp).__name__, cmp.from_polar.shape, bool(cmp.max_difference < 1e-6)
+    ('CoordinateComparison', (4, 101), True)
     """
 
     t: np.ndarray
@@ -102,6 +156,23 @@ def central_force_in_two_coordinates(y0_polar, t_max: float = 20.0, *, n: int = 
         Mass (kg) and strength of the potential (J m).
     **options
         Passed to :func:`mechanics.integrate.simulate` (both runs).
+
+    Returns
+    -------
+    CoordinateComparison
+        The two runs in Cartesian components and their largest position difference.
+
+    Raises
+    ------
+    ValueError
+        If ``r0 <= 0``, ``t_max``, ``m`` or ``k`` is not positive, or ``n < 2``.
+
+    Examples
+    --------
+    >>> from mechanics import central_force_in_two_coordinates
+    >>> cmp = central_force_in_two_coordinates([1.0, 0.0, 0.0, 0.8], t_max=20.0, rtol=1e-10, atol=1e-12)
+    >>> bool(cmp.max_difference < 1e-6)  # the same orbit in both coordinate systems
+    True
     """
     y0 = finite_array("y0_polar", y0_polar, shape=(4,))
     positive("r0 = y0_polar[0]", y0[0])
@@ -125,6 +196,20 @@ def driven_spherical_pendulum_lagrangian() -> LagrangianSystem:
     ``L = m (l'^2 + l^2 (theta'^2 + sin^2 theta phi'^2)) / 2 + m g l cos theta``, coordinates
     ``theta(t), phi(t)`` (theta from the downward vertical), parameters ``m, l0, a, omega, g``.
     With ``a = 0`` it is the spherical pendulum of report section 3.1.1.
+
+    Returns
+    -------
+    LagrangianSystem
+        The system (cached), coordinates ``(theta, phi)``.
+
+    Examples
+    --------
+    >>> from mechanics import driven_spherical_pendulum_lagrangian
+    >>> system = driven_spherical_pendulum_lagrangian()
+    >>> system.coordinates, system.cyclic_coordinates
+    ([theta(t), phi(t)], [phi(t)])
+    >>> sorted(map(str, system.parameters))
+    ['a', 'g', 'l0', 'm', 'omega']
     """
     t = sp.Symbol("t")
     m, l0, g = sp.symbols("m l0 g", positive=True)
@@ -162,12 +247,70 @@ def energy_function(system: LagrangianSystem, parameter_values: Mapping | None =
     Returns a callable ``h(t, y)``; ``y`` has shape ``(2n,)`` or ``(2n, N)`` and ``t`` is a
     scalar or has shape ``(N,)``. Where ``L`` depends explicitly on ``t`` this ``h`` is
     defined but not conserved: ``dh/dt = -dL/dt`` (partial derivative) along the motion.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The symbolic system.
+    parameter_values : mapping, optional
+        Numeric values of its parameters (symbols or their names as keys).
+
+    Returns
+    -------
+    callable
+        ``h(t, y)`` in J.
+
+    Raises
+    ------
+    ValueError
+        If a parameter has no value (from ``system.to_numeric``); ``h`` raises for a state of the
+        wrong shape.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> from mechanics import LagrangianSystem, energy_function
+    >>> t, m, k = sp.symbols('t m k', positive=True); x = sp.Function('x')(t)
+    >>> spring = LagrangianSystem(m * x.diff(t)**2 / 2 - k * x**2 / 2, [x], t)
+    >>> h = energy_function(spring, {m: 2.0, k: 8.0})
+    >>> float(h(0.0, [0.5, 1.0]))  # m v^2/2 + k x^2/2 = 1 + 1
+    2.0
     """
     return _lambdify_state(system, system.energy_function, parameter_values or {})
 
 
 def generalised_momentum(system: LagrangianSystem, coordinate, parameter_values: Mapping | None = None):
-    """Numeric ``p(t, y) = dL/dq'`` of one coordinate (a callable like :func:`energy_function`)."""
+    """Numeric ``p(t, y) = dL/dq'`` of one coordinate (a callable like :func:`energy_function`).
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The symbolic system.
+    coordinate : sympy function of t
+        One of ``system.coordinates``.
+    parameter_values : mapping, optional
+        Numeric values of its parameters.
+
+    Returns
+    -------
+    callable
+        ``p(t, y)`` in the units of ``dL/dq'`` (kg m/s for a length, kg m^2/s for an angle).
+
+    Raises
+    ------
+    ValueError
+        If ``coordinate`` is not a coordinate of ``system`` or a parameter has no value.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> from mechanics import LagrangianSystem, generalised_momentum
+    >>> t, m = sp.symbols('t m', positive=True); r, phi = sp.Function('r')(t), sp.Function('phi')(t)
+    >>> free = LagrangianSystem(m * (r.diff(t)**2 + r**2 * phi.diff(t)**2) / 2, [r, phi], t)
+    >>> p_phi = generalised_momentum(free, phi, {m: 1.5})
+    >>> float(p_phi(0.0, [2.0, 0.0, 0.0, 3.0]))  # m r^2 phi' = 1.5 * 4 * 3
+    18.0
+    """
     if coordinate not in system.coordinates:
         raise ValueError(f"coordinate {coordinate} is not one of {system.coordinates}")
     return _lambdify_state(system, system.momenta[coordinate], parameter_values or {})
