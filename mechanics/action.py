@@ -292,6 +292,10 @@ def action_hessian(lagrangian: Callable, t, q) -> np.ndarray:
     ValueError
         As :func:`action`, and if ``t`` has fewer than 3 samples.
 
+    See Also
+    --------
+    second_variation_eigenvalues : its eigenvalues, normalised to the time grid.
+
     Examples
     --------
     >>> import numpy as np
@@ -302,10 +306,6 @@ def action_hessian(lagrangian: Callable, t, q) -> np.ndarray:
     array([[ 8., -4.,  0.],
            [-4.,  8., -4.],
            [ 0., -4.,  8.]])
-
-    See Also
-    --------
-    second_variation_eigenvalues : its eigenvalues, normalised to the time grid.
     """
     t, Q, scalar = _as_path(t, q)
     if t.size < 3:

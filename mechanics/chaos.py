@@ -76,6 +76,20 @@ def lyapunov_history(rhs, y0, t_max, *, renormalize_every=1.0, d0=1e-8, directio
     lam : ndarray, shape (K,)
         Running estimates in 1/s. For a regular (quasi-periodic) orbit the separation grows
         linearly, so ``lam ~ log(t) / t -> 0``; for a chaotic orbit it converges to ``lambda > 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``rhs`` is not callable (nor has ``.rhs``), ``t_max``, ``renormalize_every`` or ``d0`` is not positive, or the separation vanishes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import lyapunov_history
+    >>> rhs = lambda t, y: np.array([y[1], -y[0]])  # a harmonic oscillator: regular, exponent 0
+    >>> t, lam = lyapunov_history(rhs, [1.0, 0.0], 50.0, rtol=1e-10, atol=1e-12)
+    >>> len(t), float(t[-1]), bool(abs(lam[-1]) < 1e-6)
+    (50, 50.0, True)
     """
     rhs = _rhs_of(rhs)
     y0 = finite_array("y0", y0, ndim=1)
@@ -115,10 +129,39 @@ def largest_lyapunov(rhs, y0, t_max, *, renormalize_every=1.0, d0=1e-8, **option
     method, parameters and the convergence: ``~ log(t)/t -> 0`` for regular motion).
     Options (``direction``, ``rtol``, ``atol``, ``method``) are passed on.
 
+    Parameters
+    ----------
+    rhs : callable or system
+        ``rhs(t, y)`` (or an object with ``.rhs``).
+    y0 : array_like, shape (n,)
+        Initial state.
+    t_max : float
+        Total time, s (> 0).
+    renormalize_every : float, default 1.0
+        Renormalisation interval, s (> 0).
+    d0 : float, default 1e-8
+        Initial and renormalised separation (> 0).
+    **options
+        ``direction`` and the options of :func:`mechanics.simulate`.
+
     Returns
     -------
     float
         The estimate ``sum_k log(d_k / d0) / t_max``.
+
+    Raises
+    ------
+    ValueError
+        If ``rhs`` is not callable (nor has ``.rhs``), ``t_max``, ``renormalize_every`` or ``d0`` is not positive, or the separation vanishes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import largest_lyapunov
+    >>> # y' = A y with eigenvalues 0.5 and -1: the largest exponent is 0.5 1/s
+    >>> rhs = lambda t, y: np.array([0.5 * y[0], -y[1]])
+    >>> round(largest_lyapunov(rhs, [1.0, 1.0], 20.0, direction=[1.0, 0.0], rtol=1e-10, atol=1e-12), 4)
+    0.5
     """
     _, lam = lyapunov_history(rhs, y0, t_max, renormalize_every=renormalize_every, d0=d0, **options)
     return float(lam[-1])
@@ -144,6 +187,19 @@ def separation(rhs, y0, dy0, t_eval, **options) -> np.ndarray:
     -------
     ndarray, shape (N,)
         ``|y(t) - y'(t)|`` at ``t_eval``.
+
+    Raises
+    ------
+    ValueError
+        If ``rhs`` is not callable (nor has ``.rhs``) or the states or times are not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import separation
+    >>> rhs = lambda t, y: np.array([y[1], -y[0]])  # a rotation of the phase plane keeps distances
+    >>> np.round(separation(rhs, [1.0, 0.0], [1e-3, 0.0], np.linspace(0.0, 10.0, 3), rtol=1e-10, atol=1e-12), 8)
+    array([0.001, 0.001, 0.001])
     """
     rhs = _rhs_of(rhs)
     y0 = finite_array("y0", y0, ndim=1)
@@ -191,6 +247,23 @@ def poincare_section(system_or_rhs, y0, t_max, *, index=0, value=0.0, direction=
         The state at each crossing (located by the solver's event root finding).
     times : ndarray, shape (n_crossings,)
         Only if ``return_times``.
+
+    Raises
+    ------
+    ValueError
+        If ``direction`` is not +1, -1 or 0, ``index`` is not a component of the state, or ``t_max``
+        is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import poincare_section
+    >>> rhs = lambda t, y: np.array([y[1], -y[0]])  # x = sin(t): upward through x = 0 at t = 0, 2 pi, ...
+    >>> states, times = poincare_section(rhs, [0.0, 1.0], 13.0, return_times=True, rtol=1e-10, atol=1e-12)
+    >>> np.round(states, 6) + 0.0, np.round(times / (2 * np.pi), 6)
+    (array([[0., 1.],
+           [0., 1.],
+           [0., 1.]]), array([0., 1., 2.]))
     """
     rhs = _rhs_of(system_or_rhs)
     y0 = finite_array("y0", y0, ndim=1)
@@ -275,6 +348,23 @@ def ensemble_trajectories(y0, t_eval, pendulum=None, *, dt=0.005):
     -------
     ndarray, shape (4, ..., N)
         States at ``t_eval``.
+
+    Raises
+    ------
+    ValueError
+        If ``y0`` does not have 4 rows or ``t_eval`` is not increasing from 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import DoublePendulum, ensemble_trajectories
+    >>> y0 = np.array([[0.1, 0.2], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])  # two orbits
+    >>> Y = ensemble_trajectories(y0, np.linspace(0.0, 2.0, 5))
+    >>> Y.shape
+    (4, 2, 5)
+    >>> one = DoublePendulum().simulate(y0[:, 1], (0.0, 2.0), t_eval=np.linspace(0.0, 2.0, 5), rtol=1e-10, atol=1e-12)
+    >>> bool(np.allclose(Y[:, 1], one.y, atol=1e-6))  # the same as the adaptive integrator
+    True
     """
     pendulum = _double_pendulum(pendulum)
     y0 = _ensemble_states(y0)
@@ -322,6 +412,20 @@ def ensemble_lyapunov(y0, t_max, pendulum=None, *, renormalize_every=1.0, d0=1e-
     -------
     ndarray, shape ``y0.shape[1:]``
         Finite-time estimates at ``t_max``, in 1/s.
+
+    Raises
+    ------
+    ValueError
+        If ``y0`` does not have 4 rows, or ``t_max``, ``renormalize_every``, ``d0`` or ``dt`` is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import ensemble_lyapunov
+    >>> y0 = np.array([[0.05, 2.5], [0.05, 2.5], [0.0, 0.0], [0.0, 0.0]])  # small swings; high release
+    >>> lam = ensemble_lyapunov(y0, 50.0)
+    >>> bool(lam[0] < 0.2 < lam[1])  # regular versus chaotic
+    True
     """
     pendulum = _double_pendulum(pendulum)
     y0 = _ensemble_states(y0)
@@ -398,6 +502,22 @@ def ensemble_poincare_section(y0, t_max, pendulum=None, *, dt=0.01):
         Which orbit (column of ``y0``) each crossing belongs to.
     states : ndarray, shape (4, K)
         The states at the crossings, in time order within each orbit.
+
+    Raises
+    ------
+    ValueError
+        If ``y0`` does not have shape ``(4, n_orbits)``, or ``t_max`` or ``dt`` is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import ensemble_poincare_section
+    >>> y0 = np.array([[0.0, 0.0], [0.1, 0.2], [0.5, 0.5], [0.0, 0.0]])
+    >>> orbit, states = ensemble_poincare_section(y0, 20.0)
+    >>> sorted(set(orbit.tolist())), states.shape[0]
+    ([0, 1], 4)
+    >>> bool(np.all(np.abs(np.sin(states[0])) < 1e-6) and np.all(states[2] > 0))  # on theta1 = 0, omega1 > 0
+    True
     """
     pendulum = _double_pendulum(pendulum)
     y0 = _ensemble_states(y0)
@@ -464,6 +584,14 @@ def flip_time_map(theta1, theta2, t_max, pendulum=None, *, dt=0.01):
     -------
     ndarray
         Flip times in s, of the broadcast shape of ``theta1`` and ``theta2``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import flip_time_map
+    >>> # from rest at small angles the arms never flip; from near the top the second flips at once
+    >>> np.round(flip_time_map(np.array([0.3, 3.0]), np.array([0.3, 3.0]), 5.0), 2)
+    array([ inf, 0.56])
     """
     th1 = finite_array("theta1", theta1)
     th2 = finite_array("theta2", theta2)

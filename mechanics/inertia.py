@@ -41,15 +41,15 @@ def check_principal_moments(I1, I2, I3, *, rtol: float = 1e-12) -> tuple[float, 
     rtol : float
         Relative slack allowed in the triangle inequalities (rounding).
 
-    Raises
-    ------
-    ValueError
-        If a moment is not positive, or a triangle inequality is violated.
-
     Returns
     -------
     (I1, I2, I3) : tuple of float
         The moments as floats, in the order given.
+
+    Raises
+    ------
+    ValueError
+        If a moment is not positive, or a triangle inequality is violated.
 
     Examples
     --------
@@ -238,6 +238,11 @@ def solid_torus_inertia(m, R, r) -> tuple[float, float, float]:
     r : float
         Minor radius (radius of the tube), in m, ``0 <= r <= R``; ``r = 0`` is the thin hoop.
 
+    Returns
+    -------
+    (I1, I2, I3) : tuple of float
+        ``I1 = I2 = m (4 R^2 + 5 r^2) / 8`` and ``I3 = m (4 R^2 + 3 r^2) / 4`` in kg m^2.
+
     Raises
     ------
     ValueError
@@ -250,11 +255,6 @@ def solid_torus_inertia(m, R, r) -> tuple[float, float, float]:
     True
     >>> solid_torus_inertia(1.0, 1.0, 0.1)
     (0.50625, 0.50625, 1.0075)
-
-    Returns
-    -------
-    (I1, I2, I3) : tuple of float
-        ``I1 = I2 = m (4 R^2 + 5 r^2) / 8`` and ``I3 = m (4 R^2 + 3 r^2) / 4`` in kg m^2.
     """
     m = positive("m", m)
     R = positive("R", R)
@@ -278,6 +278,11 @@ def cuboid_inertia(m, a, b, c) -> tuple[float, float, float]:
     a, b, c : float
         Side lengths in m along e1, e2, e3, >= 0.
 
+    Returns
+    -------
+    (I1, I2, I3) : tuple of float
+        ``(m (b^2 + c^2)/12, m (a^2 + c^2)/12, m (a^2 + b^2)/12)`` in kg m^2.
+
     Raises
     ------
     ValueError
@@ -288,11 +293,6 @@ def cuboid_inertia(m, a, b, c) -> tuple[float, float, float]:
     >>> from mechanics.rigid_body import cuboid_inertia
     >>> [round(x, 6) for x in cuboid_inertia(12.0, 1.0, 2.0, 3.0)]
     [13.0, 10.0, 5.0]
-
-    Returns
-    -------
-    (I1, I2, I3) : tuple of float
-        ``(m (b^2 + c^2)/12, m (a^2 + c^2)/12, m (a^2 + b^2)/12)`` in kg m^2.
     """
     m = positive("m", m)
     a = nonnegative("a", a)

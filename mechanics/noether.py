@@ -186,6 +186,11 @@ def energy_balance_residual(system: LagrangianSystem):
     system : LagrangianSystem
         The system; its ``L`` may depend on ``t`` explicitly.
 
+    Returns
+    -------
+    sympy expression
+        ``dh/dt + dL/dt (partial) - sum_a q'_a E_a``, expanded (identically 0).
+
     Raises
     ------
     ValueError
@@ -199,11 +204,6 @@ def energy_balance_residual(system: LagrangianSystem):
     >>> driven = LagrangianSystem(m * x.diff(t)**2 / 2 - k * x**2 / 2 + x * sp.cos(w * t), [x], t)
     >>> energy_balance_residual(driven)
     0
-
-    Returns
-    -------
-    sympy expression
-        ``dh/dt + dL/dt (partial) - sum_a q'_a E_a``, expanded (identically 0).
     """
     system = _check_system(system)
     euler = sum(v * eq.lhs for v, eq in zip(system.velocities, system.equations))
@@ -262,11 +262,6 @@ def energy_balance(system: LagrangianSystem, trajectory: Trajectory, parameter_v
 def relative_drift(values) -> np.ndarray:
     """Relative drift ``|I(t) - I(t_0)| / max |I|`` of a sampled quantity ``I`` (shape ``(N,)``).
 
-    Raises
-    ------
-    ValueError
-        If ``values`` is empty, not finite, or identically zero (no scale to compare with).
-
     Parameters
     ----------
     values : array_like, shape (N,)
@@ -276,6 +271,11 @@ def relative_drift(values) -> np.ndarray:
     -------
     ndarray, shape (N,)
         ``|I(t_k) - I(t_0)| / max_k |I(t_k)|`` (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is empty, not finite, or identically zero (no scale to compare with).
 
     Examples
     --------

@@ -172,6 +172,14 @@ def herpolhode(body, traj) -> np.ndarray:
     traj : Trajectory
         A trajectory of ``body.simulate`` (7 state rows: body angular velocity, quaternion).
 
+    Returns
+    -------
+    ndarray, shape (2, N)
+        ``(u, v)`` of the contact point in an orthonormal basis ``(e_u, e_v)`` of the plane (rad/s),
+        centred on the foot of the perpendicular from the fixed point (the point ``(2 T / |L|) n``);
+        ``e_u`` is the direction of the first contact point's offset from that foot (or any direction
+        perpendicular to ``n`` if it has none).
+
     Raises
     ------
     ValueError
@@ -188,14 +196,6 @@ def herpolhode(body, traj) -> np.ndarray:
     (2, 51)
     >>> round(float(uv[1, 0]), 12)  # the first point lies on the e_u axis
     0.0
-
-    Returns
-    -------
-    ndarray, shape (2, N)
-        ``(u, v)`` of the contact point in an orthonormal basis ``(e_u, e_v)`` of the plane (rad/s),
-        centred on the foot of the perpendicular from the fixed point (the point ``(2 T / |L|) n``);
-        ``e_u`` is the direction of the first contact point's offset from that foot (or any direction
-        perpendicular to ``n`` if it has none).
     """
     n = invariable_plane_normal(body, traj)
     w = contact_point(body, traj)

@@ -368,6 +368,11 @@ def polhode(I1, I2, I3, omega0, *, n_points: int = 400, t_max=None, **options) -
     **options
         Passed on to :func:`mechanics.simulate` (e.g. ``rtol``).
 
+    Returns
+    -------
+    ndarray, shape (3, n_points)
+        Body components of ``omega`` in rad/s, evenly spaced in time.
+
     Raises
     ------
     ValueError
@@ -384,11 +389,6 @@ def polhode(I1, I2, I3, omega0, *, n_points: int = 400, t_max=None, **options) -
     >>> energy = 0.5 * np.einsum('i,in->n', [1.0, 2.0, 3.0], w**2)
     >>> bool(np.ptp(energy) < 1e-7)  # on the energy ellipsoid all the way round
     True
-
-    Returns
-    -------
-    ndarray, shape (3, n_points)
-        Body components of ``omega`` in rad/s, evenly spaced in time.
     """
     body = FreeRigidBody(I1, I2, I3)
     w0 = finite_array("omega0", omega0, shape=(3,))
