@@ -50,6 +50,19 @@ def listing_a1_rhs(C=1.0, g=9.8, l=1.0):
         ``S_pend(t, u) -> du/dt`` with ``u = (theta, theta', phi, phi')``:
         ``(theta', K cos(theta)/sin(theta)**3 - g sin(theta)/l, phi', C/sin(theta)**2)``. The last
         component is the listing's bug: it makes ``C / sin^2 theta`` the *acceleration* of ``phi``.
+
+    Raises
+    ------
+    ValueError
+        If ``g`` is negative or ``l`` is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.listings import listing_a1_rhs
+    >>> S_pend = listing_a1_rhs()
+    >>> np.round(S_pend(0.0, [np.pi / 2, 0.0, 0.0, 0.0]), 6)  # at theta = pi/2: theta'' = -g/l, phi'' = C
+    array([ 0. , -9.8,  0. ,  1. ])
     """
     g = nonnegative("g", g)
     l = positive("l", l)
@@ -83,6 +96,22 @@ def listing_a2_rhs(l1=1.0, l2=2.0, m1=1.0, m2=1.0, g=9.8):
         ``pend(t, y) -> dy/dt`` with ``y = (theta1, theta1', theta2, theta2')`` (the listing's order),
         the equations (3.4)-(3.5) written as ``P a1 + Q a2 = R``, ``T a1 + S a2 = U`` and solved by
         Cramer's rule.
+
+    Raises
+    ------
+    ValueError
+        If a length or mass is not positive or ``g`` is negative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics import DoublePendulum
+    >>> from mechanics.listings import listing_a2_rhs
+    >>> pend = listing_a2_rhs(l1=1.0, l2=1.0, g=9.81)
+    >>> state = [0.3, 0.1, -0.2, 0.4]  # the listing's order (theta1, theta1', theta2, theta2')
+    >>> ours = DoublePendulum().rhs(0.0, np.array([0.3, -0.2, 0.1, 0.4]))  # the book's (theta1, theta2, omega1, omega2)
+    >>> bool(np.allclose(pend(0.0, state)[[1, 3]], ours[2:]))  # the same accelerations
+    True
     """
     l1, l2, m1, m2 = (positive(n, v) for n, v in (("l1", l1), ("l2", l2), ("m1", m1), ("m2", m2)))
     g = nonnegative("g", g)
@@ -118,6 +147,20 @@ def listing_a3_rhs(p_phi, p_psi, I1, mgl):
         ``xdot(t, x) -> dx/dt`` with ``x = (x1, theta, phi)``, ``x1 = -I1 theta' = -p_theta``:
         ``dx1/dt = dV_eff/dtheta``, ``dtheta/dt = -x1/I1``,
         ``dphi/dt = (p_phi - p_psi cos theta)/(I1 sin^2 theta)``.
+
+    Raises
+    ------
+    ValueError
+        If ``I1`` is not positive or ``mgl`` is negative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.listings import listing_a3_rhs
+    >>> xdot = listing_a3_rhs(p_phi=0.02, p_psi=0.04, I1=0.01, mgl=0.1)
+    >>> # theta' = 0 and, at cos(theta) = p_phi / p_psi, dphi/dt = (p_phi - p_psi cos theta) / (I1 sin^2 theta) = 0
+    >>> np.round(xdot(0.0, [0.0, np.pi / 3, 0.0]), 6) + 0.0
+    array([-0.086603,  0.      ,  0.      ])
     """
     I1 = positive("I1", I1)
     mgl = nonnegative("mgl", mgl)

@@ -23,7 +23,23 @@ BOOK_COLORS = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9",
 
 
 def book_rc() -> dict:
-    """The matplotlib settings of the book style (see :func:`use_book_style`)."""
+    """The matplotlib settings of the book style (see :func:`use_book_style`).
+
+    Returns
+    -------
+    dict
+        ``matplotlib.rcParams`` keys and values (font sizes, line widths, the colour cycle
+        :data:`BOOK_COLORS`, grid, spines, constrained layout).
+
+    Examples
+    --------
+    >>> from mechanics.plotting import BOOK_COLORS, book_rc
+    >>> rc = book_rc()
+    >>> rc['axes.spines.top'], rc['axes.spines.right']
+    (False, False)
+    >>> rc['axes.prop_cycle'].by_key()['color'] == list(BOOK_COLORS)
+    True
+    """
     from cycler import cycler
 
     return {
@@ -75,6 +91,23 @@ def use_book_style(*, density: int = 2) -> None:
     ----------
     density : int, 1 or 2
         Pixels per displayed pixel of the inline PNGs (2 by default; 1 gives plain PNGs).
+
+    Raises
+    ------
+    ValueError
+        If ``density`` is not 1 or 2.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> from mechanics.plotting import book_rc, use_book_style
+    >>> use_book_style()  # outside a notebook: only the rcParams
+    >>> matplotlib.rcParams['axes.spines.top'] == book_rc()['axes.spines.top']
+    True
+    >>> use_book_style(density=3)
+    Traceback (most recent call last):
+        ...
+    ValueError: density must be 1 or 2, got 3
     """
     import warnings
 
@@ -104,6 +137,24 @@ def wrapped_curve(angle) -> np.ndarray:
 
     A line plot of the result has no vertical stroke across the plot where the angle passes
     ``+-pi``. The input is not changed.
+
+    Parameters
+    ----------
+    angle : array_like
+        Angles in rad (e.g. an unwrapped ``theta(t)`` along a trajectory).
+
+    Returns
+    -------
+    ndarray
+        The angles wrapped to ``[-pi, pi)``, with ``NaN`` at each sample that follows a jump of
+        more than ``pi``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.plotting import wrapped_curve
+    >>> np.round(wrapped_curve([3.0, 3.1, 3.2, 3.3]), 4)  # through +pi: NaN where the curve jumps
+    array([ 3.    ,  3.1   ,     nan, -2.9832])
     """
     w = np.mod(np.asarray(angle, dtype=float) + np.pi, 2 * np.pi) - np.pi
     if w.ndim and w.size > 1:
@@ -112,7 +163,33 @@ def wrapped_curve(angle) -> np.ndarray:
 
 
 def frame_indices(n_samples: int, n_frames: int) -> np.ndarray:
-    """Indices of ``n_frames`` samples spread evenly over ``n_samples`` (first and last included)."""
+    """Indices of ``n_frames`` samples spread evenly over ``n_samples`` (first and last included).
+
+    Parameters
+    ----------
+    n_samples : int
+        Number of samples, >= 1.
+    n_frames : int
+        Number of frames wanted, >= 1 (at most ``n_samples`` are returned).
+
+    Returns
+    -------
+    ndarray of int
+        Increasing sample indices, from 0 to ``n_samples - 1``.
+
+    Raises
+    ------
+    ValueError
+        If ``n_samples`` or ``n_frames`` is less than 1.
+
+    Examples
+    --------
+    >>> from mechanics.plotting import frame_indices
+    >>> frame_indices(101, 5)
+    array([  0,  25,  50,  75, 100])
+    >>> frame_indices(3, 10)
+    array([0, 1, 2])
+    """
     if n_samples < 1:
         raise ValueError(f"n_samples must be >= 1, got {n_samples}")
     if n_frames < 1:
@@ -135,6 +212,18 @@ def box_faces(half_widths) -> tuple[np.ndarray, np.ndarray]:
         +e3, -e3``.
     normals : ndarray, shape (6, 3)
         The outward unit normal of each face.
+
+    Raises
+    ------
+    ValueError
+        If ``half_widths`` is not three positive finite numbers.
+
+    Examples
+    --------
+    >>> from mechanics.plotting import box_faces
+    >>> faces, normals = box_faces([1.0, 0.5, 0.25])
+    >>> faces.shape, normals[0].tolist(), faces[0][:, 0].tolist()  # the +e1 face lies at x = 1
+    ((6, 4, 3), [1.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0])
     """
     hw = np.asarray(half_widths, dtype=float)
     if hw.shape != (3,) or np.any(~np.isfinite(hw)) or np.any(hw <= 0):
@@ -167,6 +256,19 @@ def orthographic_view(elev: float, azim: float) -> tuple[np.ndarray, np.ndarray]
         normal ``n`` has ``n @ view > 0`` (back-face culling; a convex body needs no depth sort).
     screen : ndarray, shape (3, 2)
         Space vector ``v`` -> screen coordinates ``v @ screen`` (right, up).
+
+    Raises
+    ------
+    ValueError
+        If ``elev = +-pi/2`` (looking straight down the z axis leaves no "up" on the screen).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.plotting import orthographic_view
+    >>> view, screen = orthographic_view(0.0, 0.0)  # looking along -x
+    >>> view.tolist(), np.round(screen, 12).tolist()  # screen right = y, up = z
+    ([1.0, 0.0, 0.0], [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     """
     view = np.array([np.cos(elev) * np.cos(azim), np.cos(elev) * np.sin(azim), np.sin(elev)])
     right = np.cross([0.0, 0.0, 1.0], view)
@@ -210,6 +312,23 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
         A self-contained JavaScript player that works in the static book and offline in
         JupyterLab: matplotlib's player links its button icons (Font Awesome) from a CDN, so
         the link is dropped and the icons are drawn as inline SVG (:func:`offline_player`).
+
+    Raises
+    ------
+    ValueError
+        If ``frames`` is empty or ``density`` is outside ``[1, 4]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> from mechanics.plotting import jshtml_animation
+    >>> fig = Figure(figsize=(2, 2), dpi=50); ax = fig.subplots()
+    >>> line, = ax.plot([], []); _ = ax.set(xlim=(0, 2 * np.pi), ylim=(-1, 1))
+    >>> x = np.linspace(0, 2 * np.pi, 50)
+    >>> html = jshtml_animation(fig, lambda k: [line.set_data(x, np.sin(x - k / 2))], 4)
+    >>> '<script' in html.data, 'font-awesome' in html.data  # a player, with no CDN link
+    (True, False)
     """
     import io
     import tempfile
@@ -275,7 +394,36 @@ _SVG_SHAPES = {
 
 
 def player_icon(name: str) -> str:
-    """The inline SVG of one player button (``name`` a Font Awesome 4 icon name, e.g. ``"fa-play"``)."""
+    """The inline SVG of one player button (``name`` a Font Awesome 4 icon name, e.g. ``"fa-play"``).
+
+    Parameters
+    ----------
+    name : str
+        A Font Awesome 4 icon name of matplotlib's player (``"fa-play"``, ``"fa-pause"``, ...), or
+        ``"fa-play-reverse"``.
+
+    Returns
+    -------
+    str
+        An ``<svg>`` element drawn in the button's text colour.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not one of the player's icons.
+
+    Examples
+    --------
+    >>> from mechanics.plotting import player_icon
+    >>> player_icon('fa-play')[:30]
+    '<svg class="anim-icon" viewBox'
+    >>> player_icon('fa-star')
+    Traceback (most recent call last):
+        ...
+    ValueError: name must be one of ['fa-fast-backward', 'fa-fast-forward', 'fa-minus', 'fa-pause', 'fa-play', 'fa-play-reverse', 'fa-plus', 'fa-step-backward', 'fa-step-forward'], got 'fa-star'
+    """
+    if name not in _SVG_SHAPES:
+        raise ValueError(f"name must be one of {sorted(_SVG_SHAPES)}, got {name!r}")
     shape = _SVG_SHAPES[name]
     return ('<svg class="anim-icon" viewBox="0 0 16 16" width="14" height="14" fill="currentColor" '
             'aria-hidden="true" focusable="false" style="vertical-align: middle">' + shape + "</svg>")
@@ -287,6 +435,24 @@ def offline_player(html: str) -> str:
     Removes the Font Awesome stylesheet link (a CDN) and replaces each ``<i class="fa ...">``
     icon by an inline SVG drawing (:func:`player_icon`), so every button shows its icon on any
     system, whatever fonts it has; the reverse-play button gets a left-pointing triangle.
+
+    Parameters
+    ----------
+    html : str
+        The HTML of matplotlib's JavaScript animation player (``to_jshtml`` or ``HTMLWriter``).
+
+    Returns
+    -------
+    str
+        The same HTML without the stylesheet link and with inline SVG icons.
+
+    Examples
+    --------
+    >>> from mechanics.plotting import offline_player
+    >>> page = '<link rel="stylesheet" href="https://cdn.example/font-awesome.min.css"><button><i class="fa fa-pause"></i></button>'
+    >>> out = offline_player(page)
+    >>> 'cdn.example' in out, out.count('<svg')
+    (False, 1)
     """
     html = _FA_LINK.sub("", html)
 
