@@ -354,6 +354,18 @@ def spring_mass(*, x=0.35, rest_length=1.0, show_force=True):
     -------
     matplotlib.figure.Figure
         Labels ``$k$``, ``$m$``, ``$x$``, ``$x = 0$`` (and ``$-kx$``).
+
+    Raises
+    ------
+    ValueError
+        If ``x`` or ``rest_length`` is not finite, ``rest_length <= 0``, or ``|x| >= 0.8 rest_length``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import spring_mass
+    >>> fig = spring_mass()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $k$, $m$, $x = 0$, $x$, $-kx$
     """
     L = positive("rest_length", rest_length)
     x = finite("x", x)
@@ -413,6 +425,13 @@ def simple_pendulum(*, theta=0.5, l=1.0, show_forces=True):
     matplotlib.figure.Figure
         Labels ``$\\theta$``, ``$l$``, ``$m$`` (and ``$m\\mathbf{g}$``, ``$T$``); the bob is the
         circle with gid ``"bob"``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import simple_pendulum
+    >>> fig = simple_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $l$, $\\theta$, $m$, $m\\mathbf{g}$, $T$
     """
     from .pendulums import SphericalPendulum
 
@@ -468,6 +487,13 @@ def inverted_pendulum(*, theta=0.35, l=1.0, show_forces=True):
     -------
     matplotlib.figure.Figure
         Labels ``$\\theta$``, ``$l$``, ``$m$`` (and ``$m\\mathbf{g}$``).
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import inverted_pendulum
+    >>> fig = inverted_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $l$, $\\theta$, $m$, $m\\mathbf{g}$
     """
     theta = _angle("theta", theta)
     l = positive("l", l)
@@ -494,6 +520,13 @@ def double_pendulum(*, theta1=0.6, theta2=1.1, l1=1.0, l2=1.0, m1=1.0, m2=1.0):
     matplotlib.figure.Figure
         Labels ``$\\theta_1$``, ``$\\theta_2$``, ``$l_1$``, ``$l_2$``, ``$m_1$``, ``$m_2$``; the bobs
         are circles with gids ``"bob1"``, ``"bob2"``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import double_pendulum
+    >>> fig = double_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $l_1$, $\\theta_1$, $l_2$, $\\theta_2$, $m_1$, $m_2$, $O$
     """
     from .pendulums import DoublePendulum
 
@@ -541,6 +574,13 @@ def cartesian_pendulum(*, theta=0.6, l=1.0):
     -------
     matplotlib.figure.Figure
         Labels ``$x$``, ``$y$``, ``$\\mathbf{T}$``, ``$m\\mathbf{g}$``, ``$x^2 + y^2 = l^2$``, ``$m$``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import cartesian_pendulum
+    >>> fig = cartesian_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $x$, $y$, $x^2 + y^2 = l^2$, $x$, $y$, $\\mathbf{T}$, $m\\mathbf{g}$, $m$
     """
     theta = in_range("theta", theta, -np.pi / 2 + 1e-6, np.pi / 2 - 1e-6)
     l = positive("l", l)
@@ -593,6 +633,13 @@ def driven_damped_pendulum(*, phi=0.7, l=1.0):
     matplotlib.figure.Figure
         Labels ``$\\varphi$``, ``$l$``, ``$m$``, ``$m\\mathbf{g}$``, the drive
         ``$\\gamma\\,mgl\\cos\\omega t$`` and the damping ``$-2\\beta\\,ml^2\\dot\\varphi$``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import driven_damped_pendulum
+    >>> fig = driven_damped_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $l$, $\\varphi$, $m$, $m\\mathbf{g}$, drive $\\gamma\\,mgl\\cos\\omega t$, damping $-2\\beta\\,ml^2\\dot\\varphi$, $\\dot\\varphi$
     """
     phi = _angle("phi", phi)
     l = positive("l", l)
@@ -635,6 +682,13 @@ def bead_on_hoop(*, theta=0.8, R=1.0, omega=1.0):
     -------
     matplotlib.figure.Figure
         Labels ``$R$``, ``$\\theta$``, ``$\\omega$``, ``$m$``, ``$\\mathbf{g}$``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import bead_on_hoop
+    >>> fig = bead_on_hoop()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $\\omega$, $R$, $\\theta$, $m$, $\\mathbf{g}$
     """
     theta = _angle("theta", theta)
     R = positive("R", R)
@@ -694,6 +748,13 @@ def spherical_pendulum(*, theta=0.6, phi=0.9, l=1.0, camera=DEFAULT_CAMERA):
     matplotlib.figure.Figure
         Labels ``$x$``, ``$y$``, ``$z$``, ``$\\theta$``, ``$\\varphi$``, ``$l$``, ``$m$``. The bob
         (gid ``"bob"``) is drawn at :meth:`mechanics.SphericalPendulum.positions`.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import spherical_pendulum
+    >>> fig = spherical_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $x$, $y$, $z$, $\\varphi$, $\\theta$, $l$, $m$, $O$
     """
     from .pendulums import SphericalPendulum
 
@@ -752,6 +813,13 @@ def rigid_body_frames(*, phi=0.5, theta=0.55, psi=0.35, half_widths=(0.6, 0.38, 
     matplotlib.figure.Figure
         Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``, ``$O$``;
         body axes with gids ``"body-1"`` to ``"body-3"``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import rigid_body_frames
+    >>> fig = rigid_body_frames()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $x$, $y$, $z$, $\\mathbf{e}_1$, $\\mathbf{e}_2$, $\\mathbf{e}_3$, $O$
     """
     from .rotations import euler_matrix
 
@@ -796,6 +864,13 @@ def euler_angles(*, phi=0.75, theta=0.6, psi=0.55, camera=(np.radians(20.0), np.
     matplotlib.figure.Figure
         Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``,
         ``$N$``, ``$\\phi$``, ``$\\theta$``, ``$\\psi$``; the line of nodes has gid ``"nodes"``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import euler_angles
+    >>> fig = euler_angles()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $x$, $y$, $z$, $N$, $\\mathbf{e}_1$, $\\mathbf{e}_2$, $\\mathbf{e}_3$, $\\phi$, $\\theta$, $\\psi$
     """
     from .rotations import euler_matrix
 
@@ -847,6 +922,13 @@ def heavy_top(*, theta=0.55, phi=0.9, psi=0.7, l=1.0, camera=(np.radians(16.0), 
         Labels ``$x$``, ``$y$``, ``$z$``, ``$\\mathbf{e}_3$``, ``$\\theta$``, ``$\\phi$``, ``$\\psi$``,
         ``$l$``, ``$M\\mathbf{g}$``, ``$O$``, ``$N$`` (and ``$\\dot\\phi$``, ``$\\dot\\psi$``); the figure
         axis has gid ``"figure-axis"`` and runs from the pivot along ``e3``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import heavy_top
+    >>> fig = heavy_top()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $x$, $z$, $N$, $\\phi$, $\\mathbf{e}_3$, $\\psi$, $\\theta$, $l$, $M\\mathbf{g}$, $O$, $\\dot\\phi$, $\\dot\\psi$
     """
     from scipy.spatial import ConvexHull
 
@@ -924,6 +1006,13 @@ def feynman_plate(*, theta=0.35, camera=(np.radians(12.0), np.radians(-8.0))):
         Labels ``$\\mathbf{L}$``, ``$\\mathbf{e}_3$``, ``$\\boldsymbol{\\omega}$``, ``$\\theta$``,
         ``wobble $\\dot\\phi$``, ``spin $\\dot\\psi$``; arrows with gids ``"L"``, ``"e3"``, ``"omega"``
         (``omega`` drawn with length 1.1, ``L`` 1.5, ``e3`` 1.2).
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import feynman_plate
+    >>> fig = feynman_plate()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $\\mathbf{L}$, $\\mathbf{e}_3$, $\\boldsymbol{\\omega}$, $\\theta$, wobble $\\dot\\phi$, spin $\\dot\\psi$
     """
     from .inertia import disc_inertia
     from .tops import free_top_initial_state
@@ -979,6 +1068,18 @@ def hula_hoop(*, x0=1.0, r=0.3, camera=(np.radians(24.0), np.radians(-60.0))):
     -------
     matplotlib.figure.Figure
         Labels ``$x_0$``, ``$r$``, ``$\\mathbf{e}_3$``, ``$O$``.
+
+    Raises
+    ------
+    ValueError
+        If ``x0`` is not positive, ``r`` is negative, or ``r > x0``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import hula_hoop
+    >>> fig = hula_hoop()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $\\mathbf{e}_3$, $x_0$, $r$, $O$
     """
     x0 = positive("x0", x0)
     r = positive("r", r)
@@ -1057,6 +1158,13 @@ def inertia_box(*, a=1.2, b=0.8, c=0.45, phi=0.0, theta=0.0, psi=0.0,
     matplotlib.figure.Figure
         Labels ``$a$``, ``$b$``, ``$c$``, ``$\\mathbf{e}_1$``, ``$\\mathbf{e}_2$``, ``$\\mathbf{e}_3$``,
         ``CM``.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import inertia_box
+    >>> fig = inertia_box()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $\\mathbf{e}_1$, $\\mathbf{e}_2$, $\\mathbf{e}_3$, CM, $a$, $b$, $c$
     """
     from .rotations import euler_matrix
 
@@ -1115,6 +1223,13 @@ def foucault_pendulum(*, latitude=np.radians(48.0), camera=(np.radians(16.0), np
         ``$\\Omega\\sin\\lambda$``, ``equator``; the local axes have gids ``"east"``, ``"north"``, ``"up"``
         (drawn with length 0.5, the Earth's radius is 1) and ``fig.local_frame`` holds their space
         components (``z`` along the Earth's axis).
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import foucault_pendulum
+    >>> fig = foucault_pendulum()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    equator, $\\boldsymbol{\\Omega}$, $\\lambda$, $x$ (east), $y$ (north), $z$, $\\Omega\\sin\\lambda$
     """
     lam = in_range("latitude", latitude, -np.pi / 2, np.pi / 2)
     s = _Sketch(size=(4.6, 4.6), camera=camera)
@@ -1190,6 +1305,18 @@ def poinsot_construction(*, I=(1.0, 2.0, 3.0), omega0=(0.55, 0.45, 0.75),
         Labels ``$\\mathbf{L}$``, ``$\\boldsymbol{\\omega}$``, ``$O$``, ``$2T/|\\mathbf{L}|$``,
         ``invariable plane``, ``energy ellipsoid``, ``polhode``. The figure carries
         ``fig.poinsot = dict(T=..., L=..., distance=..., contact=...)`` (space components).
+
+    Raises
+    ------
+    ValueError
+        If the moments are not those of a rigid body, or ``omega0`` is zero or not finite.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import poinsot_construction
+    >>> fig = poinsot_construction()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    invariable plane, $\\boldsymbol{\\omega}$, $\\mathbf{L}$, $2T/|\\mathbf{L}|$, $O$, energy ellipsoid, polhode
     """
     from .rigid_body import polhode
 
@@ -1306,6 +1433,17 @@ def chapter_map(chapters, edges, *, reduce=True, width=8.0, box_width=1.9, wrap=
     ------
     ValueError
         For duplicate or unknown keys, a chapter that needs itself, or a cycle.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import chapter_map
+    >>> fig = chapter_map([('a', 'Least action'), ('b', 'Lagrange'), ('c', 'Noether')], [('b', 'a'), ('c', 'b'), ('c', 'a')])
+    >>> fig.layers  # c needs b needs a; the edge c-a is implied and not drawn
+    {'a': 0, 'b': 1, 'c': 2}
+    >>> chapter_map([('a', 'A'), ('b', 'B')], [('a', 'b'), ('b', 'a')])
+    Traceback (most recent call last):
+        ...
+    ValueError: the edges contain a cycle through 'a'
     """
     items = [tuple(c) for c in chapters]
     if not items:
