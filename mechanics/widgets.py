@@ -38,6 +38,28 @@ def render_png(fig, dpi: float = 80, *, compress_level: int = 6) -> bytes:
     """PNG bytes of a matplotlib figure (Agg renderer).
 
     ``compress_level`` (0-9) trades PNG size for encoding time; the live explorers use 1.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    dpi : float
+        Resolution in dots per inch.
+    compress_level : int
+        zlib compression level 0-9 of the PNG.
+
+    Returns
+    -------
+    bytes
+        The PNG file.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from mechanics.widgets import render_png
+    >>> png = render_png(Figure(figsize=(2, 1)), dpi=50)
+    >>> png[:8], len(png) > 100
+    (b'\\x89PNG\\r\\n\\x1a\\n', True)
     """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": int(compress_level)})
@@ -199,6 +221,23 @@ class Explorer:
         The rendered figure.
     n_updates : int
         Number of successful updates (useful in tests).
+
+    Examples
+    --------
+    >>> import ipywidgets as widgets
+    >>> from matplotlib.figure import Figure
+    >>> from mechanics.widgets import Explorer
+    >>> fig = Figure(figsize=(3, 2)); ax = fig.subplots(); line, = ax.plot([0, 1], [0, 0])
+    >>> def update(slope):
+    ...     if slope > 2:
+    ...         raise ValueError('slope must be at most 2')
+    ...     line.set_ydata([0, slope])
+    >>> explorer = Explorer(fig, {'slope': widgets.FloatSlider(value=1.0, min=0.0, max=3.0)}, update)
+    >>> explorer.n_updates, explorer.message.value
+    (1, '')
+    >>> explorer.controls['slope'].value = 2.5
+    >>> explorer.n_updates, explorer.message.value
+    (1, '<span style="color:#b00020"><b>Not possible:</b> slope must be at most 2</span>')
     """
 
     #: Nominal resolution of the static PNG in the book (rendered at twice this: 2x density).
@@ -421,6 +460,37 @@ def explore_free_rigid_body(I1: float = 1.0, I2: float = 2.0, I3: float = 3.0, o
     ``omega1, omega2, omega3`` (rad/s). Left: ``omega_a(t)`` over ``[0, t_max]`` with the exact
     period (Landau & Lifshitz) in the title; right: the polhode on the energy ellipsoid.
     Moments violating the triangle inequality show a message instead of a figure.
+
+    Parameters
+    ----------
+    I1 : float
+        Principal moment ``I1``, kg m^2; the initial value of its slider, if it has one.
+    I2 : float
+        Principal moment ``I2``, kg m^2; the initial value of its slider, if it has one.
+    I3 : float
+        Principal moment ``I3``, kg m^2; the initial value of its slider, if it has one.
+    omega1 : float
+        Initial rate, rad/s; the initial value of its slider, if it has one.
+    omega2 : float
+        Initial rate, rad/s; the initial value of its slider, if it has one.
+    omega3 : float
+        Initial body angular velocity component, rad/s; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_free_rigid_body
+    >>> explorer = explore_free_rigid_body()
+    >>> sorted(explorer.controls)  # the sliders
+    ['I1', 'I2', 'I3', 'omega1', 'omega2', 'omega3']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -502,6 +572,37 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
 
     The default Lagrangian is the harmonic oscillator ``L = qdot^2/2 - q^2/2`` (m = 1 kg,
     omega = 1 rad/s), whose true path stops being a minimum when ``duration > pi``.
+
+    Parameters
+    ----------
+    lagrangian : callable, optional
+        ``lagrangian(t, q, qdot)``, vectorised as in :func:`mechanics.action`; by default the harmonic oscillator ``qdot^2/2 - q^2/2``.
+    q_a : float
+        Start value ``q(0)``.
+    q_b : float
+        End value ``q(duration)``.
+    duration : float
+        Initial duration ``T`` of the path, s; the initial value of its slider, if it has one.
+    amplitude : float
+        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider, if it has one.
+    mode : int
+        Initial mode number; the initial value of its slider, if it has one.
+    n : int
+        Number of time steps of the stationary path.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_action
+    >>> explorer = explore_action()
+    >>> sorted(explorer.controls)  # the sliders
+    ['amplitude', 'duration', 'mode']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -583,6 +684,39 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
     ``I3`` (kg m^2), ``M`` (kg), ``l`` (m). Left: the locus of the figure axis on the unit sphere;
     middle: the cubic ``f(u)`` of eq. (3.33) with its roots; right: ``theta(t)`` with the turning
     points from the cubic. All numbers come from :class:`mechanics.tops.HeavySymmetricTop`.
+
+    Parameters
+    ----------
+    theta0 : float
+        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+    phi_dot0 : float
+        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+    psi_dot0 : float
+        Initial spin rate ``psi'``, rad/s; the initial value of its slider, if it has one.
+    I1 : float
+        Principal moment ``I1``, kg m^2; the initial value of its slider, if it has one.
+    I3 : float
+        Principal moment ``I3``, kg m^2; the initial value of its slider, if it has one.
+    M : float
+        Mass, kg; the initial value of its slider, if it has one.
+    l : float
+        Length (pivot to centre of mass, or the string), m; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_heavy_top
+    >>> explorer = explore_heavy_top()
+    >>> sorted(explorer.controls)  # the sliders
+    ['I1', 'I3', 'M', 'l', 'phi_dot0', 'psi_dot0', 'theta0']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -697,6 +831,39 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     the 3D path of the bob on its sphere in units of ``l`` (so the box stays fixed when ``l`` changes;
     the shape of the path depends on ``l`` only through ``g / l``), ``theta(t)`` and ``phi(t)``, and the
     relative drift of the energy and of ``L_z`` (the accuracy check). ``l = 0`` or ``m = 0`` shows a message instead of a figure.
+
+    Parameters
+    ----------
+    theta0 : float
+        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+    phi0 : float
+        Initial angle ``phi``, rad; the initial value of its slider, if it has one.
+    theta_dot0 : float
+        Initial rate ``theta'``, rad/s; the initial value of its slider, if it has one.
+    phi_dot0 : float
+        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+    l : float
+        Length (pivot to centre of mass, or the string), m; the initial value of its slider, if it has one.
+    g : float
+        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+    m : float
+        Mass, kg; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_spherical_pendulum
+    >>> explorer = explore_spherical_pendulum()
+    >>> sorted(explorer.controls)  # the sliders
+    ['g', 'l', 'm', 'phi0', 'phi_dot0', 'theta0', 'theta_dot0']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -783,6 +950,49 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
     error ``|E - E0| / |E|max`` on a fixed logarithmic scale. A zero mass or length shows a message
     instead of a figure. The axes limits change only with the lengths, so a slider move redraws
     only the curves (``Explorer(blit=True)``).
+
+    Parameters
+    ----------
+    theta1 : float
+        Initial angle of the upper arm from the downward vertical, rad; the initial value of its slider, if it has one.
+    theta2 : float
+        Initial angle of the lower arm, rad; the initial value of its slider, if it has one.
+    omega1 : float
+        Initial rate, rad/s; the initial value of its slider, if it has one.
+    omega2 : float
+        Initial rate, rad/s; the initial value of its slider, if it has one.
+    m1 : float
+        Upper mass, kg; the initial value of its slider, if it has one.
+    m2 : float
+        Lower mass, kg; the initial value of its slider, if it has one.
+    l1 : float
+        Upper length, m; the initial value of its slider, if it has one.
+    l2 : float
+        Lower length, m; the initial value of its slider, if it has one.
+    g : float
+        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_double_pendulum
+    >>> explorer = explore_double_pendulum()
+    >>> sorted(explorer.controls)  # the sliders
+    ['g', 'l1', 'l2', 'm1', 'm2', 'omega1', 'omega2', 'theta1', 'theta2']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
+    >>> explorer.controls['theta1'].value = 1.0  # moving a slider simulates again and redraws
+    >>> explorer.n_updates, explorer.message.value
+    (2, '')
+    >>> explorer.controls['m1'].value = 0.0  # an invalid combination: a message, not an error
+    >>> explorer.n_updates, bool(explorer.message.value)
+    (2, True)
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -862,6 +1072,33 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
     the strength ``k`` (J m, mass 1 kg) and the duration ``t_max`` (s). Panels: the two orbits
     overlaid (the polar solution converted to ``(x, y)``) and their distance against time.
     Computation: :func:`mechanics.simple_systems.central_force_in_two_coordinates`.
+
+    Parameters
+    ----------
+    r0 : float
+        Initial radius, m; the initial value of its slider, if it has one.
+    r_dot0 : float
+        Initial radial velocity, m/s; the initial value of its slider, if it has one.
+    phi_dot0 : float
+        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+    k : float
+        Strength of ``V = -k/r``, J m; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_coordinates
+    >>> explorer = explore_coordinates()
+    >>> sorted(explorer.controls)  # the sliders
+    ['k', 'phi_dot0', 'r0', 'r_dot0', 't_max']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -922,6 +1159,35 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
     relative change of ``p_phi`` and of the energy function ``h`` along the motion: with ``a = 0``
     both are conserved; with ``a != 0`` (``L`` depends on ``t``) ``h`` changes while ``p_phi`` (phi
     still cyclic) stays conserved.
+
+    Parameters
+    ----------
+    theta0 : float
+        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+    theta_dot0 : float
+        Initial rate ``theta'``, rad/s; the initial value of its slider, if it has one.
+    phi_dot0 : float
+        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+    a : float
+        Relative drive amplitude of the length, ``|a| < 1``; the initial value of its slider, if it has one.
+    omega : float
+        Drive (or spin) frequency, rad/s; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_noether
+    >>> explorer = explore_noether()
+    >>> sorted(explorer.controls)  # the sliders
+    ['a', 'omega', 'phi_dot0', 'theta0', 'theta_dot0']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -998,6 +1264,41 @@ def explore_driven_pendulum(gamma: float = 1.06, beta: float = 2.356194490192345
     move (adaptive DOP853 at ``rtol = 1e-8``, compiled when numba is available), light enough for the
     browser. Non-positive frequencies or a negative damping show a message. Fixed axes limits, so a
     move redraws only the curves (``Explorer(blit=True)``).
+
+    Parameters
+    ----------
+    gamma : float
+        Drive strength relative to gravity; the initial value of its slider, if it has one.
+    beta : float
+        Damping, 1/s; the initial value of its slider, if it has one.
+    omega0 : float
+        Natural frequency, rad/s; the initial value of its slider, if it has one.
+    omega : float
+        Drive (or spin) frequency, rad/s; the initial value of its slider, if it has one.
+    phi0 : float
+        Initial angle ``phi``, rad; the initial value of its slider, if it has one.
+    phi_dot0 : float
+        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+    n_transient : int
+        Drive periods of transient left out.
+    n_shown : int
+        Drive periods shown.
+    n_section : int
+        Drive periods of the stroboscopic section.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_driven_pendulum
+    >>> explorer = explore_driven_pendulum()
+    >>> sorted(explorer.controls)  # the sliders
+    ['beta', 'gamma', 'omega', 'omega0', 'phi0', 'phi_dot0']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -1076,6 +1377,35 @@ def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: fl
     ``(-pi, pi]``, with the stable equilibria dotted. Above ``omega^2 = g/R`` the bottom turns
     unstable and two off-axis equilibria ``cos(theta) = g/(R omega^2)`` appear. ``R = 0`` shows a
     message instead of a figure.
+
+    Parameters
+    ----------
+    omega : float
+        Drive (or spin) frequency, rad/s; the initial value of its slider, if it has one.
+    theta0 : float
+        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+    theta_dot0 : float
+        Initial rate ``theta'``, rad/s; the initial value of its slider, if it has one.
+    R : float
+        Hoop radius, m; the initial value of its slider, if it has one.
+    g : float
+        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_bead_on_hoop
+    >>> explorer = explore_bead_on_hoop()
+    >>> sorted(explorer.controls)  # the sliders
+    ['R', 'omega', 'theta0', 'theta_dot0']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -1165,6 +1495,31 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
     divided by the amplitude it does not depend on it). For small amplitudes the curves coincide;
     for large ones the full motion is slower and leaves the mode.
     A zero mass ratio shows a message instead of a figure.
+
+    Parameters
+    ----------
+    mass_ratio : float
+        ``m2 / m1``; the initial value of its slider, if it has one.
+    amplitude : float
+        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider, if it has one.
+    mode : int
+        Initial mode number; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_double_pendulum_modes
+    >>> explorer = explore_double_pendulum_modes()
+    >>> sorted(explorer.controls)  # the sliders
+    ['amplitude', 'mass_ratio', 'mode']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
@@ -1243,6 +1598,33 @@ def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0,
     curve without friction and spirals in towards the bottom with it. The title gives the
     starting energy and the period of that orbit (:func:`mechanics.hamiltonian.pendulum_period`
     for a libration). Fixed axes limits, so a move redraws only the orbit (``Explorer(blit=True)``).
+
+    Parameters
+    ----------
+    theta0 : float
+        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+    p0 : float
+        Initial momentum ``p_theta``, kg m^2/s; the initial value of its slider, if it has one.
+    b : float
+        Damping of the Rayleigh function, kg m^2/s, >= 0; the initial value of its slider, if it has one.
+    t_max : float
+        Simulated time, s.
+    g : float
+        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_phase_portrait
+    >>> explorer = explore_phase_portrait()
+    >>> sorted(explorer.controls)  # the sliders
+    ['b', 'p0', 'theta0']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     import sympy as sp
@@ -1329,6 +1711,33 @@ def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float 
     release is not a small swing (``amplitude > 0.1 l``: the equations are those of small swings,
     :class:`mechanics.FoucaultPendulum`). Fixed axes limits, so a move redraws
     only the track (``Explorer(blit=True)``).
+
+    Parameters
+    ----------
+    latitude : float
+        Latitude, degrees (positive north); the initial value of its slider, if it has one.
+    l : float
+        Length (pivot to centre of mass, or the string), m; the initial value of its slider, if it has one.
+    speedup : float
+        Factor multiplying the Earth's rotation rate; the initial value of its slider, if it has one.
+    n_swings : int
+        Number of oscillation periods followed.
+    amplitude : float
+        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider, if it has one.
+
+    Returns
+    -------
+    Explorer
+        The sliders, the figure and the message area; ``explorer.widget`` is what a notebook shows.
+
+    Examples
+    --------
+    >>> from mechanics.widgets import explore_foucault
+    >>> explorer = explore_foucault()
+    >>> sorted(explorer.controls)  # the sliders
+    ['l', 'latitude', 'speedup']
+    >>> explorer.n_updates, explorer.message.value  # drawn once, no error
+    (1, '')
     """
     import numpy as np
     from matplotlib.figure import Figure
