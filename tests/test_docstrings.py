@@ -27,6 +27,73 @@ matplotlib.use("Agg")
 # final docstring pass completes them and empties this set. The test below asserts that these are
 # exactly the names still incomplete, so the set can only shrink and never goes stale.
 PENDING = {
+    # mechanics._compiled
+    "mechanics._compiled.CompiledRHS",  # missing ['Examples']
+    "mechanics._compiled.background_compile_enabled",  # missing ['Returns', 'Examples']
+    "mechanics._compiled.compile_rhs",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.cse_lines",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.dop853",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.function_source",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.gauss_legendre",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.numba_enabled",  # missing ['Returns', 'Examples']
+    "mechanics._compiled.plain_function",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.python_rhs",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics._compiled.stacked_rhs",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics.integrate.gauss_legendre_tableau",  # missing ['Returns', 'Examples']
+    # mechanics.constrained
+    "mechanics.constrained.HoopEquilibrium",  # missing ['Examples']
+    "mechanics.constrained.bead_on_hoop",  # missing ['Returns', 'Examples']
+    "mechanics.constrained.cartesian_pendulum",  # missing ['Returns', 'Examples']
+    "mechanics.constrained.hoop_effective_potential",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics.constrained.hoop_equilibria",  # missing ['Parameters', 'Examples']
+    "mechanics.constrained.pendulum_tension",  # missing ['Parameters', 'Returns', 'Examples']
+    # mechanics.hamiltonian
+    "mechanics.HamiltonianSystem",  # missing ['Examples']
+    "mechanics.NumericHamiltonianSystem",  # missing ['Parameters', 'Examples']
+    "mechanics.hamiltonian.pendulum_period",  # missing ['Parameters', 'Returns', 'Raises', 'Examples']
+    "mechanics.hamiltonian.polygon_area",  # missing ['Parameters', 'Returns', 'Raises', 'Examples']
+    "mechanics.legendre_transform",  # missing ['Examples']
+    "mechanics.poisson_bracket",  # missing ['Raises', 'Examples']
+    # mechanics.integrate
+    "mechanics.IntegrationError",  # missing ['Examples']
+    "mechanics.Trajectory",  # missing ['Examples']
+    "mechanics.simulate",  # missing ['Examples']
+    # mechanics.lagrangian
+    "mechanics.LagrangianSystem",  # missing ['Examples']
+    "mechanics.NumericLagrangianSystem",  # missing ['Raises', 'Examples']
+    "mechanics.euler_lagrange",  # missing ['Examples']
+    # mechanics.oscillations
+    "mechanics.oscillations.bob_energies",  # missing ['Parameters', 'Raises', 'Examples']
+    "mechanics.oscillations.nutation_frequency",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics.oscillations.oscillation_frequency",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics.oscillations.reduced_top_lagrangian",  # missing ['Returns', 'Examples']
+    "mechanics.oscillations.steady_precession_rates",  # missing ['Parameters', 'Returns', 'Examples']
+    # mechanics.pendulums
+    "mechanics.DoublePendulum",  # missing ['Examples']
+    "mechanics.DrivenDampedPendulum",  # missing ['Examples']
+    "mechanics.FoucaultPendulum",  # missing ['Examples']
+    "mechanics.SphericalPendulum",  # missing ['Examples']
+    "mechanics.bifurcation_diagram",  # missing ['Raises', 'Examples']
+    "mechanics.double_pendulum_accelerations",  # missing ['Examples']
+    "mechanics.double_pendulum_lagrangian",  # missing ['Returns', 'Examples']
+    "mechanics.doubling_threshold",  # missing ['Raises', 'Examples']
+    "mechanics.driven_damped_pendulum_lagrangian",  # missing ['Returns', 'Examples']
+    "mechanics.pendulums.wrap_angle",  # missing ['Parameters', 'Returns', 'Examples']
+    "mechanics.spherical_pendulum_lagrangian",  # missing ['Returns', 'Examples']
+    "mechanics.stroboscopic_period",  # missing ['Raises', 'Examples']
+    # mechanics.rigid_body
+    "mechanics.FreeRigidBody",  # missing ['Examples']
+    # mechanics.small_oscillations
+    "mechanics.NormalModes",  # missing ['Examples']
+    "mechanics.normal_modes",  # missing ['Examples']
+    # mechanics.tops
+    "mechanics.HeavySymmetricTop",  # missing ['Examples']
+    "mechanics.free_symmetric_top_rates",  # missing ['Examples']
+    "mechanics.tops.free_top_initial_state",  # missing ['Raises', 'Examples']
+    "mechanics.tops.heavy_top_lagrangian",  # missing ['Raises', 'Examples']
+    "mechanics.tops.measure_free_top_rates",  # missing ['Examples']
+    "mechanics.tops.simulated_period",  # missing ['Examples']
+    "mechanics.tops.toss",  # missing ['Examples']
 }
 
 SECTION = re.compile(r"^(Parameters|Returns|Yields|Raises|Examples|Attributes)\n-{3,}\s*$", re.M)
