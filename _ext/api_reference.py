@@ -39,22 +39,37 @@ def _attr(owner, name):
     return value
 
 
-def lookup(dotted: str):
-    """``[(object, name), ...]`` along ``dotted``, as Python's attribute access reads it (an attribute
-    of a package wins over its submodule of the same name: ``mechanics.action`` is the function), or
-    None if it names nothing."""
-    parts = dotted.split(".")
-    try:
-        obj = importlib.import_module(parts[0])
-    except ImportError:
-        return None
-    chain = [(obj, parts[0])]
-    for name in parts[1:]:
+def _walk(obj, first: str, names) -> list | None:
+    chain = [(obj, first)]
+    for name in names:
         obj = _attr(obj, name)
         if obj is _MISSING:
             return None
         chain.append((obj, name))
     return chain
+
+
+def lookup(dotted: str):
+    """``[(object, name), ...]`` along ``dotted``, or None if it names nothing.
+
+    Read as Python's attribute access reads it first (an attribute of a package wins over its
+    submodule of the same name: ``mechanics.action`` is the function), then with the longest
+    importable module prefix (``mechanics.action.stationary_path`` is in the module).
+    """
+    parts = dotted.split(".")
+    try:
+        chain = _walk(importlib.import_module(parts[0]), parts[0], parts[1:])
+    except ImportError:
+        return None
+    if chain is not None:
+        return chain
+    for split in range(len(parts), 1, -1):
+        try:
+            module = importlib.import_module(".".join(parts[:split]))
+        except ImportError:
+            continue
+        return _walk(module, ".".join(parts[:split]), parts[split:])
+    return None
 
 
 def _key(obj):
@@ -114,7 +129,7 @@ def resolve(app: Sphinx, env, node, contnode):
     entries = _entries(env)
     for dotted in _candidates(target, node.get("py:module"), node.get("py:class")):
         chain = lookup(dotted)
-        if not chain or chain[0][1] != "mechanics":
+        if not chain or chain[0][1].split(".")[0] != "mechanics":
             continue
         # the object itself, else the nearest documented owner (a method -> its class)
         for depth in range(len(chain) - 1, 0, -1):

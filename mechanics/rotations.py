@@ -432,7 +432,7 @@ def matrix_to_quaternion(R, *, atol: float = 1e-8) -> np.ndarray:
 
 
 def symbolic_rotation(axis: int, angle):
-    """The report's elementary rotation of eq. (2.6) as a sympy Matrix.
+    """The report's elementary rotation of equation (2.6) as a sympy Matrix.
 
     ``axis=3`` gives ``R3(angle)``, ``axis=1`` gives ``R1(angle)`` (and ``axis=2`` the analogous
     ``R2``): the rows are the rotated axes in components of the old ones.
