@@ -183,10 +183,19 @@ def _introduction():
     return covers, map_cells[0]
 
 
+def toc_chapter_files() -> list[str]:
+    """The chapters of _toc.yml, without their sections (a chapter lists its own sections)."""
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    return [toc["root"]] + [c["file"] for part in toc.get("parts", []) for c in part.get("chapters") or []
+                            if "file" in c]
+
+
 def test_introduction_lists_every_chapter():
+    """Every chapter is linked from 'What the book covers'; the sections of a chapter (the group
+    pages of the API reference, book/api/*) are linked from their chapter instead."""
     covers, _ = _introduction()
     listed = set(re.findall(r"\{doc\}`([^`]+)`", covers))
-    pages = {pathlib.PurePosixPath(f).name for f in toc_files()[1:]}
+    pages = {pathlib.PurePosixPath(f).relative_to("book").as_posix() for f in toc_chapter_files()[1:]}
     assert pages - listed == set(), f"chapters missing from 'What the book covers': {sorted(pages - listed)}"
     assert listed - pages == set(), f"'What the book covers' links pages not in _toc.yml: {sorted(listed - pages)}"
 
