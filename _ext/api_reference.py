@@ -9,6 +9,11 @@ these would be a broken reference under ``-n``. This extension resolves such a r
 importing the object it names and linking to the entry that documents the *same object*; a
 method or attribute without an entry of its own links to its class's entry. References it cannot
 resolve stay broken (and fail the strict build), so a wrong name is still caught.
+
+It also links the chapters to the reference: inline code in a chapter's prose that names a
+documented object (```mechanics.noether.relative_drift```, ```simulate()```, ```LagrangianSystem```)
+becomes a link to that object's entry (:func:`link_chapter_names`), so the chapters need no
+markup of their own for it.
 """
 
 from __future__ import annotations
@@ -17,6 +22,9 @@ import importlib
 import inspect
 import sys
 
+import re
+
+from docutils import nodes
 from sphinx.application import Sphinx
 from sphinx.util.nodes import make_refnode
 
@@ -90,11 +98,26 @@ def _entries(env) -> dict:
                 (owner, _), (obj, attr) = chain[-2], chain[-1]
                 # constants are keyed by owner and name too: equal numbers need not be one object
                 found.setdefault((_key(owner), attr), name)
-                if not isinstance(obj, (int, float, complex, str, bytes, bool, tuple, type(None))):
+                if not isinstance(obj, _SCALARS):
                     found.setdefault(_key(obj), name)
         cache = (len(objects), found)
         env._api_reference_entries = cache
     return cache[1]
+
+
+_SCALARS = (int, float, complex, str, bytes, bool, tuple, type(None))
+
+
+def documented_name(chain, entries) -> str | None:
+    """The entry of the object at the end of ``chain``, else of its nearest documented owner."""
+    for depth in range(len(chain) - 1, 0, -1):
+        (owner, _), (obj, attr) = chain[depth - 1], chain[depth]
+        name = entries.get((_key(owner), attr))
+        if name is None and not isinstance(obj, _SCALARS):
+            name = entries.get(_key(obj))
+        if name:
+            return name
+    return None
 
 
 def _candidates(target: str, module: str | None, klass: str | None):
@@ -131,19 +154,74 @@ def resolve(app: Sphinx, env, node, contnode):
         chain = lookup(dotted)
         if not chain or chain[0][1].split(".")[0] != "mechanics":
             continue
-        # the object itself, else the nearest documented owner (a method -> its class)
-        for depth in range(len(chain) - 1, 0, -1):
-            (owner, _), (obj, attr) = chain[depth - 1], chain[depth]
-            name = entries.get((_key(owner), attr))
-            if name is None and not isinstance(obj, (int, float, complex, str, bytes, bool, tuple, type(None))):
-                name = entries.get(_key(obj))
-            if name:
-                entry = env.domains["py"].objects[name]
-                return make_refnode(app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name)
+        name = documented_name(chain, entries)  # the object, else its owner (a method -> its class)
+        if name:
+            entry = env.domains["py"].objects[name]
+            return make_refnode(app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name)
         return None
     return None
 
 
+# --------------------------------------------------------------------------- chapters link names
+_NAME = re.compile(r"(?:mechanics\.)?[A-Za-z_][\w.]*")
+_NO_LINK_INSIDE = (nodes.reference, nodes.title, nodes.literal_block, nodes.caption, nodes.term)
+
+
+def link_target(text: str, env) -> str | None:
+    """The documented full name an inline-code ``text`` of a chapter stands for, or None.
+
+    ``mechanics.noether.relative_drift``, ``mechanics.simulate()`` and a bare public name such as
+    ``LagrangianSystem`` or ``simulate()`` (when exactly one documented object has that name) link;
+    anything else (``y``, ``rhs(t, y)``, ``t_max=10``, ambiguous names) stays plain code.
+    """
+    name = text.strip()
+    name = name[:-2] if name.endswith("()") else name
+    if not _NAME.fullmatch(name) or name.rpartition(".")[2].startswith("_"):
+        return None
+    entries = _entries(env)
+    if name.startswith("mechanics."):
+        chain = lookup(name)
+        return documented_name(chain, entries) if chain and len(chain) > 1 else None
+    if "." in name:
+        return None
+    by_short = getattr(env, "_api_reference_short", None)
+    if by_short is None or by_short[0] != len(entries):
+        short = {}
+        for full in set(entries.values()):
+            short.setdefault(full.rpartition(".")[2], set()).add(full)
+        by_short = (len(entries), short)
+        env._api_reference_short = by_short
+    candidates = by_short[1].get(name, set())
+    return next(iter(candidates)) if len(candidates) == 1 else None
+
+
+def link_chapter_names(app: Sphinx, doctree, docname: str) -> None:
+    """Inline code in a chapter that names a documented object becomes a link to its entry."""
+    if docname.startswith("book/api/") or not app.builder.format == "html":
+        return
+    env = app.env
+    objects = env.domains["py"].objects
+    for literal in list(doctree.findall(nodes.literal)):
+        parent, inside = literal.parent, False
+        while parent is not None:
+            if isinstance(parent, _NO_LINK_INSIDE):
+                inside = True
+                break
+            parent = parent.parent
+        if inside:
+            continue
+        full = link_target(literal.astext(), env)
+        if full is None:
+            continue
+        entry = objects[full]
+        literal["classes"] = list(literal.get("classes", [])) + ["xref", "py", "api-link"]
+        ref = nodes.reference("", "", internal=True, reftitle=full,
+                              refuri=app.builder.get_relative_uri(docname, entry.docname) + "#" + entry.node_id)
+        literal.replace_self(ref)
+        ref += literal
+
+
 def setup(app: Sphinx):
     app.connect("missing-reference", resolve)
+    app.connect("doctree-resolved", link_chapter_names)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -166,3 +166,39 @@ def test_each_group_page_is_linked_from_the_introduction():
     text = api_pages()["index"]
     linked = set(re.findall(r"\{doc\}`(\w+)`", text))
     assert linked == set(api_pages()) - {"index"}
+
+
+def _fake_env():
+    import types
+
+    objects = {name: types.SimpleNamespace(objtype="function", aliased=False, docname=f"book/api/{page}",
+                                           node_id=name) for name, (page, _) in entries().items()}
+    return types.SimpleNamespace(domains={"py": types.SimpleNamespace(objects=objects)})
+
+
+@pytest.mark.parametrize("text, target", [
+    ("mechanics.noether.relative_drift", "mechanics.relative_drift"),   # defining module -> exported name
+    ("mechanics.rigid_body.hat", "mechanics.rotations.hat"),            # a re-export
+    ("mechanics.simulate()", "mechanics.simulate"),
+    ("simulate()", "mechanics.simulate"),
+    ("LagrangianSystem", "mechanics.LagrangianSystem"),
+    ("mechanics.pendulums.TAYLOR_BETA", "mechanics.pendulums.TAYLOR_BETA"),
+    ("mechanics.DoublePendulum.simulate", "mechanics.DoublePendulum"),  # a method: its class's entry
+    ("euler_angles", None),                                             # two objects of that name
+    ("y", None), ("rhs(t, y)", None), ("t_max=10", None), ("mechanics._compiled._kernel", None),
+])
+def test_chapter_code_names_link_to_their_entries(text, target):
+    """The build links inline code of the chapters that names a documented object (_ext/api_reference.py)."""
+    from api_reference import link_target
+
+    assert link_target(text, _fake_env()) == target
+
+
+def test_lookup_reads_names_as_python_does():
+    import mechanics
+    import mechanics.rotations
+
+    assert lookup("mechanics.action")[-1][0] is mechanics.action          # the function, not the module
+    assert lookup("mechanics.action.stationary_path")[-1][0] is mechanics.stationary_path
+    assert lookup("mechanics.rigid_body.hat")[-1][0] is mechanics.rotations.hat
+    assert lookup("mechanics.no_such_name") is None
