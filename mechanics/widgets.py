@@ -464,17 +464,17 @@ def explore_free_rigid_body(I1: float = 1.0, I2: float = 2.0, I3: float = 3.0, o
     Parameters
     ----------
     I1 : float
-        Principal moment ``I1``, kg m^2; the initial value of its slider, if it has one.
+        Principal moment ``I1``, kg m^2; the initial value of its slider.
     I2 : float
-        Principal moment ``I2``, kg m^2; the initial value of its slider, if it has one.
+        Principal moment ``I2``, kg m^2; the initial value of its slider.
     I3 : float
-        Principal moment ``I3``, kg m^2; the initial value of its slider, if it has one.
+        Principal moment ``I3``, kg m^2; the initial value of its slider.
     omega1 : float
-        Initial rate, rad/s; the initial value of its slider, if it has one.
+        Initial rate, rad/s; the initial value of its slider.
     omega2 : float
-        Initial rate, rad/s; the initial value of its slider, if it has one.
+        Initial rate, rad/s; the initial value of its slider.
     omega3 : float
-        Initial body angular velocity component, rad/s; the initial value of its slider, if it has one.
+        Initial body angular velocity component, rad/s; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -582,11 +582,11 @@ def explore_action(lagrangian: Callable | None = None, q_a: float = 1.0, q_b: fl
     q_b : float
         End value ``q(duration)``.
     duration : float
-        Initial duration ``T`` of the path, s; the initial value of its slider, if it has one.
+        Initial duration ``T`` of the path, s; the initial value of its slider.
     amplitude : float
-        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider, if it has one.
+        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider.
     mode : int
-        Initial mode number; the initial value of its slider, if it has one.
+        Initial mode number; the initial value of its slider.
     n : int
         Number of time steps of the stationary path.
 
@@ -688,19 +688,19 @@ def explore_heavy_top(theta0: float = 1.0471975511965976, phi_dot0: float = 0.0,
     Parameters
     ----------
     theta0 : float
-        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+        Initial angle ``theta``, rad; the initial value of its slider.
     phi_dot0 : float
-        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``phi'``, rad/s; the initial value of its slider.
     psi_dot0 : float
-        Initial spin rate ``psi'``, rad/s; the initial value of its slider, if it has one.
+        Initial spin rate ``psi'``, rad/s; the initial value of its slider.
     I1 : float
-        Principal moment ``I1``, kg m^2; the initial value of its slider, if it has one.
+        Principal moment ``I1``, kg m^2; the initial value of its slider.
     I3 : float
-        Principal moment ``I3``, kg m^2; the initial value of its slider, if it has one.
+        Principal moment ``I3``, kg m^2; the initial value of its slider.
     M : float
-        Mass, kg; the initial value of its slider, if it has one.
+        Mass, kg; the initial value of its slider.
     l : float
-        Length (pivot to centre of mass, or the string), m; the initial value of its slider, if it has one.
+        Length (pivot to centre of mass, or the string), m; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -835,19 +835,19 @@ def explore_spherical_pendulum(theta0: float = 0.8, phi0: float = 0.0, theta_dot
     Parameters
     ----------
     theta0 : float
-        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+        Initial angle ``theta``, rad; the initial value of its slider.
     phi0 : float
-        Initial angle ``phi``, rad; the initial value of its slider, if it has one.
+        Initial angle ``phi``, rad; the initial value of its slider.
     theta_dot0 : float
-        Initial rate ``theta'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``theta'``, rad/s; the initial value of its slider.
     phi_dot0 : float
-        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``phi'``, rad/s; the initial value of its slider.
     l : float
-        Length (pivot to centre of mass, or the string), m; the initial value of its slider, if it has one.
+        Length (pivot to centre of mass, or the string), m; the initial value of its slider.
     g : float
-        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+        Gravitational acceleration, m/s^2; the initial value of its slider.
     m : float
-        Mass, kg; the initial value of its slider, if it has one.
+        Mass, kg; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -954,23 +954,23 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
     Parameters
     ----------
     theta1 : float
-        Initial angle of the upper arm from the downward vertical, rad; the initial value of its slider, if it has one.
+        Initial angle of the upper arm from the downward vertical, rad; the initial value of its slider.
     theta2 : float
-        Initial angle of the lower arm, rad; the initial value of its slider, if it has one.
+        Initial angle of the lower arm, rad; the initial value of its slider.
     omega1 : float
-        Initial rate, rad/s; the initial value of its slider, if it has one.
+        Initial rate, rad/s; the initial value of its slider.
     omega2 : float
-        Initial rate, rad/s; the initial value of its slider, if it has one.
+        Initial rate, rad/s; the initial value of its slider.
     m1 : float
-        Upper mass, kg; the initial value of its slider, if it has one.
+        Upper mass, kg; the initial value of its slider.
     m2 : float
-        Lower mass, kg; the initial value of its slider, if it has one.
+        Lower mass, kg; the initial value of its slider.
     l1 : float
-        Upper length, m; the initial value of its slider, if it has one.
+        Upper length, m; the initial value of its slider.
     l2 : float
-        Lower length, m; the initial value of its slider, if it has one.
+        Lower length, m; the initial value of its slider.
     g : float
-        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+        Gravitational acceleration, m/s^2; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -1076,13 +1076,13 @@ def explore_coordinates(r0: float = 1.0, r_dot0: float = 0.0, phi_dot0: float = 
     Parameters
     ----------
     r0 : float
-        Initial radius, m; the initial value of its slider, if it has one.
+        Initial radius, m; the initial value of its slider.
     r_dot0 : float
-        Initial radial velocity, m/s; the initial value of its slider, if it has one.
+        Initial radial velocity, m/s; the initial value of its slider.
     phi_dot0 : float
-        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``phi'``, rad/s; the initial value of its slider.
     k : float
-        Strength of ``V = -k/r``, J m; the initial value of its slider, if it has one.
+        Strength of ``V = -k/r``, J m; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -1163,15 +1163,15 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
     Parameters
     ----------
     theta0 : float
-        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+        Initial angle ``theta``, rad; the initial value of its slider.
     theta_dot0 : float
-        Initial rate ``theta'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``theta'``, rad/s; the initial value of its slider.
     phi_dot0 : float
-        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``phi'``, rad/s; the initial value of its slider.
     a : float
-        Relative drive amplitude of the length, ``|a| < 1``; the initial value of its slider, if it has one.
+        Relative drive amplitude of the length, ``|a| < 1``; the initial value of its slider.
     omega : float
-        Drive (or spin) frequency, rad/s; the initial value of its slider, if it has one.
+        Drive (or spin) frequency, rad/s; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -1268,17 +1268,17 @@ def explore_driven_pendulum(gamma: float = 1.06, beta: float = 2.356194490192345
     Parameters
     ----------
     gamma : float
-        Drive strength relative to gravity; the initial value of its slider, if it has one.
+        Drive strength relative to gravity; the initial value of its slider.
     beta : float
-        Damping, 1/s; the initial value of its slider, if it has one.
+        Damping, 1/s; the initial value of its slider.
     omega0 : float
-        Natural frequency, rad/s; the initial value of its slider, if it has one.
+        Natural frequency, rad/s; the initial value of its slider.
     omega : float
-        Drive (or spin) frequency, rad/s; the initial value of its slider, if it has one.
+        Drive (or spin) frequency, rad/s; the initial value of its slider.
     phi0 : float
-        Initial angle ``phi``, rad; the initial value of its slider, if it has one.
+        Initial angle ``phi``, rad; the initial value of its slider.
     phi_dot0 : float
-        Initial rate ``phi'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``phi'``, rad/s; the initial value of its slider.
     n_transient : int
         Drive periods of transient left out.
     n_shown : int
@@ -1381,15 +1381,15 @@ def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: fl
     Parameters
     ----------
     omega : float
-        Drive (or spin) frequency, rad/s; the initial value of its slider, if it has one.
+        Drive (or spin) frequency, rad/s; the initial value of its slider.
     theta0 : float
-        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+        Initial angle ``theta``, rad; the initial value of its slider.
     theta_dot0 : float
-        Initial rate ``theta'``, rad/s; the initial value of its slider, if it has one.
+        Initial rate ``theta'``, rad/s; the initial value of its slider.
     R : float
-        Hoop radius, m; the initial value of its slider, if it has one.
+        Hoop radius, m; the initial value of its slider.
     g : float
-        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+        Gravitational acceleration, m/s^2.
     t_max : float
         Simulated time, s.
 
@@ -1499,11 +1499,11 @@ def explore_double_pendulum_modes(mass_ratio: float = 1.0, amplitude: float = 0.
     Parameters
     ----------
     mass_ratio : float
-        ``m2 / m1``; the initial value of its slider, if it has one.
+        ``m2 / m1``; the initial value of its slider.
     amplitude : float
-        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider, if it has one.
+        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider.
     mode : int
-        Initial mode number; the initial value of its slider, if it has one.
+        Initial mode number; the initial value of its slider.
     t_max : float
         Simulated time, s.
 
@@ -1602,15 +1602,15 @@ def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0,
     Parameters
     ----------
     theta0 : float
-        Initial angle ``theta``, rad; the initial value of its slider, if it has one.
+        Initial angle ``theta``, rad; the initial value of its slider.
     p0 : float
-        Initial momentum ``p_theta``, kg m^2/s; the initial value of its slider, if it has one.
+        Initial momentum ``p_theta``, kg m^2/s; the initial value of its slider.
     b : float
-        Damping of the Rayleigh function, kg m^2/s, >= 0; the initial value of its slider, if it has one.
+        Damping of the Rayleigh function, kg m^2/s, >= 0; the initial value of its slider.
     t_max : float
         Simulated time, s.
     g : float
-        Gravitational acceleration, m/s^2; the initial value of its slider, if it has one.
+        Gravitational acceleration, m/s^2.
 
     Returns
     -------
@@ -1715,15 +1715,15 @@ def explore_foucault(latitude: float = 48.8462, l: float = 67.0, speedup: float 
     Parameters
     ----------
     latitude : float
-        Latitude, degrees (positive north); the initial value of its slider, if it has one.
+        Latitude, degrees (positive north); the initial value of its slider.
     l : float
-        Length (pivot to centre of mass, or the string), m; the initial value of its slider, if it has one.
+        Length (pivot to centre of mass, or the string), m; the initial value of its slider.
     speedup : float
-        Factor multiplying the Earth's rotation rate; the initial value of its slider, if it has one.
+        Factor multiplying the Earth's rotation rate; the initial value of its slider.
     n_swings : int
         Number of oscillation periods followed.
     amplitude : float
-        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m); the initial value of its slider, if it has one.
+        Initial perturbation amplitude (units of ``q``; for the modes and Foucault explorers: rad, m).
 
     Returns
     -------
