@@ -103,7 +103,7 @@ def _numeric(kind: str, values: tuple):
     else:
         system = double_pendulum_lagrangian()
         names = ("m1", "m2", "l1", "l2", "g")
-    return system.to_numeric(dict(zip(names, values)))
+    return system.to_numeric(dict(zip(names, values)), _reference="numpy")
 
 
 def _states(y, n_state: int, name: str = "y") -> np.ndarray:

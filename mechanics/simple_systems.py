@@ -62,7 +62,7 @@ def polar_to_cartesian(y) -> np.ndarray:
 
 @lru_cache(maxsize=16)
 def _central_numeric(coordinates: str, m: float, k: float):
-    return central_force_lagrangian(coordinates).to_numeric({"m": m, "k": k})
+    return central_force_lagrangian(coordinates).to_numeric({"m": m, "k": k}, _reference="numpy")
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,7 @@ def driven_spherical_pendulum_lagrangian() -> LagrangianSystem:
 
 def _lambdify_state(system: LagrangianSystem, expr, parameter_values: Mapping):
     """Numeric ``f(t, y)`` (``y`` of shape ``(2n,)`` or ``(2n, N)``) of a symbolic state function."""
-    numeric = system.to_numeric(parameter_values)  # validates the parameter values
+    numeric = system.to_numeric(parameter_values, _reference="numpy")  # validates the parameter values
     subs = {p: numeric.parameter_values[str(p)] for p in system.parameters}
     n = len(system.coordinates)
     q, u = sp.symbols(f"q0:{n}"), sp.symbols(f"u0:{n}")

@@ -398,7 +398,7 @@ class HeavySymmetricTop:
         self.g = positive("g", g)
         self.parameters = dict(I1=self.I1, I3=self.I3, M=self.M, g=self.g, l=self.l)
         self.system = heavy_top_lagrangian("euler")[0]
-        self.numeric = self.system.to_numeric(self.parameters)
+        self.numeric = self.system.to_numeric(self.parameters, _reference="numpy")
         self._numeric_rotated = None
 
     def __repr__(self) -> str:
@@ -571,7 +571,7 @@ class HeavySymmetricTop:
     # -- simulation ----------------------------------------------------------------------------
     def _rotated(self):
         if self._numeric_rotated is None:
-            self._numeric_rotated = heavy_top_lagrangian("rotated")[0].to_numeric(self.parameters)
+            self._numeric_rotated = heavy_top_lagrangian("rotated")[0].to_numeric(self.parameters, _reference="numpy")
         return self._numeric_rotated
 
     def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:

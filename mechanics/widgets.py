@@ -953,7 +953,7 @@ def explore_noether(theta0: float = 0.8, theta_dot0: float = 0.0, phi_dot0: floa
         if abs(a) >= 1:
             raise ValueError("the drive amplitude a must satisfy |a| < 1 (the length must stay positive)")
         values = {"m": 1.0, "l0": 1.0, "a": a, "omega": omega, "g": 9.81}
-        numeric = system.to_numeric(values)
+        numeric = system.to_numeric(values, _reference="numpy")
         tr = numeric.simulate([theta0, 0.0, theta_dot0, phi_dot0], (0.0, t_max), t_eval=t)
         h, p = h_of(tr.t, tr.y, values), p_of(tr.t, tr.y, values)
         length = 1.0 + a * np.sin(omega * tr.t)
@@ -1126,7 +1126,7 @@ def explore_bead_on_hoop(omega: float = 4.0, theta0: float = 0.5, theta_dot0: fl
         un = [e.theta for e in eqs if not e.stable] + [-np.pi]     # the top at both ends of the axis
         stable.set_data(st, U(np.array(st)))
         unstable.set_data(un, U(np.array(un)))
-        numeric = system.to_numeric({"m": 1.0, "g": g, "R": R, "omega": omega})
+        numeric = system.to_numeric({"m": 1.0, "g": g, "R": R, "omega": omega}, _reference="numpy")
         tr = numeric.simulate([theta0, theta_dot0], (0.0, t_max), t_eval=t, rtol=1e-8, atol=1e-10)
         h = float(numeric.energy(tr.y[:, 0])) / scale
         h_line.set_data([-np.pi, np.pi], [h, h])
@@ -1281,7 +1281,7 @@ def explore_phase_portrait(theta0: float = 1.0, p0: float = 0.0, b: float = 0.0,
 
     def update(theta0, p0, b):
         nonnegative("b", b)
-        numeric = system.to_numeric({b_sym: b})
+        numeric = system.to_numeric({b_sym: b}, _reference="numpy")
         tr = numeric.simulate([theta0, p0], (0.0, t_max), t_eval=t, rtol=1e-8, atol=1e-10)
         orbit.set_data(wrapped_curve(tr.y[0]), tr.y[1])
         start.set_data([wrap_angle(theta0)], [p0])
