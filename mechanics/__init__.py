@@ -10,33 +10,89 @@ Conventions used everywhere in the package
   ``simulate(y0, t_span, t_eval=None, **options)`` returning a :class:`Trajectory`.
 """
 
-from .action import (StationaryPathError, action, action_hessian, second_variation_eigenvalues,
-                     stationary_path)
-from .chaos import (ensemble_lyapunov, ensemble_poincare_section, ensemble_trajectories, flip_time_map,
-                    largest_lyapunov, lyapunov_history, poincare_section, separation)
-from .integrate import IntegrationError, Trajectory, simulate
-from .coordinates import (as_plain_symbols, chain_rule_residuals, covariance_residual, substitute_coordinates,
-                          transformation_jacobian)
-from .lagrangian import LagrangianSystem, NumericLagrangianSystem, euler_lagrange
-from .hamiltonian import HamiltonianSystem, NumericHamiltonianSystem, legendre_transform, poisson_bracket
-from .small_oscillations import NormalModes, normal_modes
-from .simple_systems import (CoordinateComparison, central_force_in_two_coordinates, central_force_lagrangian,
-                             driven_spherical_pendulum_lagrangian, energy_function, generalised_momentum,
-                             polar_to_cartesian)
-from .noether import (energy_balance, energy_balance_residual, noether_charge, partial_t, relative_drift,
-                      total_derivative)
-from .pendulums import (DoublePendulum, DrivenDampedPendulum, FoucaultPendulum, SphericalPendulum, bifurcation_diagram,
-                        double_pendulum_accelerations, double_pendulum_lagrangian, doubling_threshold,
-                        driven_damped_pendulum_lagrangian,
-                        spherical_pendulum_lagrangian, stroboscopic_period)
-from .poinsot import (contact_point, herpolhode, invariable_plane_distance, invariable_plane_normal,
-                      symmetric_top_cone_angles)
-from .rigid_body import (FreeRigidBody, body_angular_velocity, cuboid_inertia, disc_inertia, euler_angles,
-                         euler_matrix, free_top_period, inertia_tensor, intermediate_axis_flip_period,
-                         principal_axes, solid_torus_inertia, space_angular_velocity, thin_hoop_inertia)
-from .tops import HeavySymmetricTop, free_symmetric_top_rates
+# Public names are imported lazily (PEP 562): ``import mechanics`` loads none of sympy, scipy,
+# matplotlib or numba; ``from mechanics import LagrangianSystem`` (or ``mechanics.X``) imports the
+# submodule that defines the name on first use. ``__all__`` and ``dir(mechanics)`` list every name.
+import importlib as _importlib
 
 __version__ = "0.1.0"
+
+_SUBMODULE_OF = {
+    "StationaryPathError": "action",
+    "action": "action",
+    "action_hessian": "action",
+    "second_variation_eigenvalues": "action",
+    "stationary_path": "action",
+    "ensemble_lyapunov": "chaos",
+    "ensemble_poincare_section": "chaos",
+    "ensemble_trajectories": "chaos",
+    "flip_time_map": "chaos",
+    "largest_lyapunov": "chaos",
+    "lyapunov_history": "chaos",
+    "poincare_section": "chaos",
+    "separation": "chaos",
+    "IntegrationError": "integrate",
+    "Trajectory": "integrate",
+    "simulate": "integrate",
+    "as_plain_symbols": "coordinates",
+    "chain_rule_residuals": "coordinates",
+    "covariance_residual": "coordinates",
+    "substitute_coordinates": "coordinates",
+    "transformation_jacobian": "coordinates",
+    "LagrangianSystem": "lagrangian",
+    "NumericLagrangianSystem": "lagrangian",
+    "euler_lagrange": "lagrangian",
+    "HamiltonianSystem": "hamiltonian",
+    "NumericHamiltonianSystem": "hamiltonian",
+    "legendre_transform": "hamiltonian",
+    "poisson_bracket": "hamiltonian",
+    "NormalModes": "small_oscillations",
+    "normal_modes": "small_oscillations",
+    "CoordinateComparison": "simple_systems",
+    "central_force_in_two_coordinates": "simple_systems",
+    "central_force_lagrangian": "simple_systems",
+    "driven_spherical_pendulum_lagrangian": "simple_systems",
+    "energy_function": "simple_systems",
+    "generalised_momentum": "simple_systems",
+    "polar_to_cartesian": "simple_systems",
+    "energy_balance": "noether",
+    "energy_balance_residual": "noether",
+    "noether_charge": "noether",
+    "partial_t": "noether",
+    "relative_drift": "noether",
+    "total_derivative": "noether",
+    "DoublePendulum": "pendulums",
+    "DrivenDampedPendulum": "pendulums",
+    "FoucaultPendulum": "pendulums",
+    "SphericalPendulum": "pendulums",
+    "bifurcation_diagram": "pendulums",
+    "double_pendulum_accelerations": "pendulums",
+    "double_pendulum_lagrangian": "pendulums",
+    "doubling_threshold": "pendulums",
+    "driven_damped_pendulum_lagrangian": "pendulums",
+    "spherical_pendulum_lagrangian": "pendulums",
+    "stroboscopic_period": "pendulums",
+    "contact_point": "poinsot",
+    "herpolhode": "poinsot",
+    "invariable_plane_distance": "poinsot",
+    "invariable_plane_normal": "poinsot",
+    "symmetric_top_cone_angles": "poinsot",
+    "FreeRigidBody": "rigid_body",
+    "body_angular_velocity": "rigid_body",
+    "cuboid_inertia": "rigid_body",
+    "disc_inertia": "rigid_body",
+    "euler_angles": "rigid_body",
+    "euler_matrix": "rigid_body",
+    "free_top_period": "rigid_body",
+    "inertia_tensor": "rigid_body",
+    "intermediate_axis_flip_period": "rigid_body",
+    "principal_axes": "rigid_body",
+    "solid_torus_inertia": "rigid_body",
+    "space_angular_velocity": "rigid_body",
+    "thin_hoop_inertia": "rigid_body",
+    "HeavySymmetricTop": "tops",
+    "free_symmetric_top_rates": "tops",
+}
 
 __all__ = [
     "DoublePendulum",
@@ -114,3 +170,22 @@ __all__ = [
     "HeavySymmetricTop",
     "free_symmetric_top_rates",
 ]
+
+_SUBMODULES = ("action", "chaos", "constrained", "coordinates", "diagrams", "hamiltonian", "inertia", "integrate",
+               "lagrangian", "listings", "noether", "oscillations", "pendulums", "plotting", "poinsot",
+               "rigid_body", "rotations", "simple_systems", "small_oscillations", "tops", "widgets")
+
+
+def __getattr__(name):
+    module = _SUBMODULE_OF.get(name)
+    if module is not None:
+        value = getattr(_importlib.import_module(f".{module}", __name__), name)
+        globals()[name] = value  # later look-ups are ordinary attribute reads
+        return value
+    if name in _SUBMODULES:
+        return _importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__) | set(_SUBMODULES))

@@ -17,9 +17,12 @@ pure-Python paths: every kernel here is a plain Python function that numba
 compiles, and that runs as it is (slowly, with identical arithmetic) when numba
 is missing or disabled with the environment variable ``MECHANICS_DISABLE_NUMBA=1``.
 
+numba itself is imported only when compiled code is first needed (:func:`_numba`), not by
+``import mechanics`` (it costs about 0.4 s to import and 0.5 s more to set up its compiler).
+
 Right-hand sides used by the kernels have the signature ``f(t, y, out, p) -> None``
 (``out`` receives ``dy/dt``; ``p`` is the vector of parameter values, so one compiled
-function serves every parameter set of a system), see :data:`RHS_SIGNATURE`.
+function serves every parameter set of a system), see :func:`rhs_signature`.
 
 Contents
 --------
@@ -30,21 +33,24 @@ Contents
 * :class:`CompiledRHS` -- a right-hand side that is an ordinary ``rhs(t, y)`` callable
   and also carries its compiled form (``.compiled``), and optionally the canonical
   (Hamiltonian) vector field used by the symplectic integrator.
-* :func:`cse_lines`, :func:`function_source` -- Python/numba source for sympy expressions (``cse``).
+* :func:`run_yielding` -- a daemon thread that gives the GIL back while a simulation runs.
+* The generated-code machinery (source writing, the shared cache, background builds) is in
+  :mod:`mechanics._codegen`; its helpers are re-exported here under their old names.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
-import re
 import sys
 import threading
 import time
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dc
+
+from . import _dop853_tables as _dc
 
 __all__ = [
     "NUMBA_AVAILABLE",
@@ -52,6 +58,7 @@ __all__ = [
     "background_compile_enabled",
     "plain_function",
     "RHS_SIGNATURE",
+    "rhs_signature",
     "compile_rhs",
     "dop853",
     "gauss_legendre",
@@ -60,16 +67,17 @@ __all__ = [
     "function_source",
     "numba_enabled",
     "python_rhs",
+    "run_yielding",
+    "simulation_running",
+    "stacked_rhs",
 ]
 
-try:  # pragma: no cover - depends on the environment
-    import numba as _nb
-    from numba import types as _nbt
-    NUMBA_AVAILABLE = True
-except ImportError:  # pragma: no cover
-    _nb = None
-    _nbt = None
-    NUMBA_AVAILABLE = False
+#: True if numba can be imported (looked up without importing it).
+NUMBA_AVAILABLE = importlib.util.find_spec("numba") is not None
+_nb = None     # the numba module, once :func:`_numba` has imported it
+_nbt = None    # numba.types
+_RHS_TYPE = None
+_NUMBA_LOCK = threading.RLock()
 
 #: Without numba, call the generated right-hand sides as plain Python instead of the numpy
 #: reference (several times faster per call). On in Pyodide (the live book); elsewhere only with
@@ -78,28 +86,86 @@ PLAIN_PYTHON_RHS = sys.platform == "emscripten" or os.environ.get("MECHANICS_PLA
 
 
 def numba_enabled() -> bool:
-    """True if numba is importable and not disabled by ``MECHANICS_DISABLE_NUMBA=1``."""
+    """True if numba is importable and not disabled by ``MECHANICS_DISABLE_NUMBA=1``.
+
+    Examples
+    --------
+    >>> isinstance(numba_enabled(), bool)
+    True
+    """
     return NUMBA_AVAILABLE and os.environ.get("MECHANICS_DISABLE_NUMBA", "0").strip() not in ("1", "true", "yes")
 
 
 def background_compile_enabled() -> bool:
-    """True if a right-hand side may be compiled in a background thread.
+    """True if new generated code may be built in the background (a build process and a thread).
 
     Needs numba (so never under Pyodide or with ``MECHANICS_DISABLE_NUMBA=1``, where everything
-    runs on the plain path and no thread is started), a platform with threads, and
-    ``MECHANICS_BACKGROUND_COMPILE`` not set to ``0``. No thread is started at import: the
-    first background build starts after the first result of a new system has been returned.
+    runs on the plain path and no thread or process is started), a platform with threads, and
+    ``MECHANICS_BACKGROUND_COMPILE`` not set to ``0``. Nothing is started at import: the first
+    background build starts after the first result of a new system has been returned.
+
+    Examples
+    --------
+    >>> background_compile_enabled() in (True, False)
+    True
     """
     return (numba_enabled() and sys.platform != "emscripten"
             and os.environ.get("MECHANICS_BACKGROUND_COMPILE", "1").strip().lower() not in ("0", "false", "no"))
 
 
-if NUMBA_AVAILABLE:
-    RHS_SIGNATURE = _nbt.void(_nbt.float64, _nbt.float64[::1], _nbt.float64[::1], _nbt.float64[::1])
-    _RHS_TYPE = _nbt.FunctionType(RHS_SIGNATURE)
-else:  # pragma: no cover
-    RHS_SIGNATURE = None
-    _RHS_TYPE = None
+def _numba():
+    """Import numba (once) and set up what the kernels need: types, signatures, compiled helpers."""
+    global _nb, _nbt, _RHS_TYPE, RHS_SIGNATURE, _prange
+    if _nb is None:
+        with _NUMBA_LOCK:
+            if _nb is None:
+                import numba
+                from numba import types
+
+                _nbt = types
+                RHS_SIGNATURE = types.void(types.float64, types.float64[::1], types.float64[::1],
+                                           types.float64[::1])
+                _RHS_TYPE = types.FunctionType(RHS_SIGNATURE)
+                _prange = numba.prange
+                _nb = numba
+    return _nb
+
+
+_HELPERS: dict = {}        # name -> plain function, compiled (inlined into the kernels) by _numba_helpers
+_HELPERS_DONE = False
+
+
+def _numba_helpers() -> dict:
+    """Replace the small helpers (``_rms``, ``_solve_small``) by their numba versions; return them."""
+    global _HELPERS_DONE
+    if not _HELPERS_DONE:
+        nb = _numba()
+        with _NUMBA_LOCK:
+            if not _HELPERS_DONE:
+                g = globals()
+                for name, func in _HELPERS.items():
+                    g[name] = nb.njit(cache=True, inline="always")(func)
+                _HELPERS_DONE = True
+    return {name: globals()[name] for name in _HELPERS}
+
+
+def rhs_signature():
+    """The numba signature ``void(float64, float64[::1], float64[::1], float64[::1])`` of ``f(t, y, out, p)``.
+
+    Imports numba (only call it when numba is available).
+    """
+    _numba()
+    return RHS_SIGNATURE
+
+
+def __getattr__(name):  # PEP 562: RHS_SIGNATURE on demand, codegen helpers under their old names
+    if name == "RHS_SIGNATURE":
+        return rhs_signature() if NUMBA_AVAILABLE else None
+    if name in ("cse_lines", "function_source", "solve_lines", "plain_function", "compile_rhs"):
+        from . import _codegen
+        return getattr(_codegen, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 def _p(p):
     """Parameter vector for the kernels (empty if ``None``)."""
@@ -108,6 +174,7 @@ def _p(p):
 
 #: Seconds spent compiling (or loading from the cache) each kernel, by name.
 COMPILE_TIMES: dict = {}
+_KERNELS: dict = {}
 
 
 def _lazy_kernel(py_func, signature_factory, **options):
@@ -121,23 +188,109 @@ def _lazy_kernel(py_func, signature_factory, **options):
         if "k" not in state:
             with lock:
                 if "k" not in state:
+                    nb = _numba()
+                    _numba_helpers()
                     t0 = time.perf_counter()
-                    state["k"] = _nb.njit(signature_factory(), cache=True, error_model="numpy",
-                                          **options)(py_func)
+                    state["k"] = nb.njit(signature_factory(), cache=True, error_model="numpy",
+                                         **options)(py_func)
                     COMPILE_TIMES[py_func.__name__] = time.perf_counter() - t0
         return state["k"]
 
     get.ready = lambda: "k" in state or not numba_enabled()
-
+    _KERNELS[py_func.__name__.removeprefix("_").removesuffix("_py")] = get
     return get
 
 
-def _maybe_njit(func):
-    """Decorate a small helper: compiled when numba is on (inlined into callers), else plain."""
-    if NUMBA_AVAILABLE:
-        return _nb.njit(cache=True, inline="always")(func)
-    return func  # pragma: no cover
+def kernel(name: str):
+    """The lazy getter of the compiled kernel ``name`` (``"dop853"``, ``"gauss_legendre"``, ...)."""
+    return _KERNELS[name]
 
+
+def _maybe_njit(func):
+    """Mark a small helper: compiled (inlined into callers) once numba is set up, else plain."""
+    _HELPERS[func.__name__] = func
+    return func
+
+
+# ============================================================= simulations and yielding threads ==
+_RUNNING = [0]
+_RUNNING_LOCK = threading.Lock()
+
+
+class simulation_running:
+    """Context manager around one simulation: background threads yield the GIL meanwhile.
+
+    :func:`mechanics.simulate` enters it; :func:`run_yielding` threads then run at most
+    ``_YIELD_RUN`` seconds at a time and sleep ``_YIELD_PAUSE`` seconds between (a quarter of
+    the time), so a build in the background makes a simulation at most about 1.33x slower.
+
+    Examples
+    --------
+    >>> with simulation_running():
+    ...     simulation_running.active()
+    True
+    >>> simulation_running.active()
+    False
+    """
+
+    def __enter__(self):
+        with _RUNNING_LOCK:
+            _RUNNING[0] += 1
+        return self
+
+    def __exit__(self, *exc):
+        with _RUNNING_LOCK:
+            _RUNNING[0] -= 1
+        return False
+
+    @staticmethod
+    def active() -> bool:
+        """True while a simulation runs (in any thread)."""
+        return _RUNNING[0] > 0
+
+
+_YIELD_RUN = 0.001
+_YIELD_PAUSE = 0.003
+
+
+def run_yielding(target: Callable[[], None], name: str = "mechanics-background") -> threading.Thread:
+    """Run ``target()`` in a daemon thread that gives the GIL back while a simulation runs.
+
+    The thread traces its own Python calls (``sys.settrace``, this thread only): while
+    :class:`simulation_running` is active it runs for at most 1 ms, then sleeps 3 ms, so the
+    simulating thread keeps at least three quarters of the interpreter. When no simulation
+    runs, it runs at full speed. Exceptions of ``target`` are swallowed (a failed background
+    job leaves the plain path). Returns the started thread.
+
+    Examples
+    --------
+    >>> done = []
+    >>> run_yielding(lambda: done.append(1)).join()
+    >>> done
+    [1]
+    """
+    slot = [time.perf_counter()]
+
+    def tracer(frame, event, arg):
+        if _RUNNING[0] > 0:
+            now = time.perf_counter()
+            if now - slot[0] > _YIELD_RUN:
+                time.sleep(_YIELD_PAUSE)
+                slot[0] = time.perf_counter()
+        return None
+
+    def main():
+        sys.settrace(tracer)
+        try:
+            target()
+        except Exception:  # pragma: no cover - a failed background job leaves the plain path
+            pass
+        finally:
+            sys.settrace(None)
+
+    th = threading.Thread(target=main, name=name, daemon=True)
+    th.start()
+    return th
 
 # ================================================================================== DOP853 ==
 _N_STAGES = _dc.N_STAGES  # 12
@@ -520,54 +673,7 @@ def map_states(f, t, Z, n_out, *, compiled=True, p=None):
                   _p(p))
 
 
-# ======================================================================= code generation ==
-def cse_lines(exprs_by_target: dict, prefix: str = "_x") -> list:
-    """Source lines ``target = expr`` for sympy expressions, after common-subexpression elimination.
-
-    Printed with sympy's ``PythonCodePrinter`` (``math.sin`` ...), so the lines run in plain
-    Python and compile with numba. ``prefix`` names the subexpressions (keep it unique per block).
-    """
-    import sympy as sp
-    from sympy.printing.pycode import PythonCodePrinter
-
-    printer = PythonCodePrinter({"fully_qualified_modules": True, "standard": "python3"})
-    targets = list(exprs_by_target)
-    exprs = [sp.sympify(exprs_by_target[k]) for k in targets]
-    subexprs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations=None)
-    lines = [f"{sym} = {printer.doprint(e)}" for sym, e in subexprs]
-    for tgt, e in zip(targets, reduced):
-        lines.append(f"{tgt} = {printer.doprint(sp.Float(e) if e.is_Number else e)}")
-    return lines
-
-
-def function_source(name: str, args_code: str, body: Sequence[str]) -> str:
-    """``def name(args_code):`` followed by the indented ``body`` lines."""
-    return "\n".join([f"def {name}({args_code}):"] + ["    " + s for s in body] + ["    return None"]) + "\n"
-
-
-def solve_lines(n: int, mat: str = "M", vec: str = "F", sol: str = "a") -> list:
-    """Source lines solving ``mat @ sol = vec`` for plain names ``M_i_j``, ``F_i`` -> ``a_i``.
-
-    n = 1, 2: explicit formulas (Cramer); n >= 3: Gaussian elimination with partial pivoting
-    on small arrays. A singular matrix gives non-finite values (the integrators then stop).
-    """
-    if n == 1:
-        return [f"{sol}_0 = {vec}_0 / {mat}_0_0"]
-    if n == 2:
-        return [f"_det = {mat}_0_0 * {mat}_1_1 - {mat}_0_1 * {mat}_1_0",
-                f"{sol}_0 = ({vec}_0 * {mat}_1_1 - {mat}_0_1 * {vec}_1) / _det",
-                f"{sol}_1 = ({mat}_0_0 * {vec}_1 - {vec}_0 * {mat}_1_0) / _det"]
-    lines = [f"_A = np.empty(({n}, {n}))", f"_b = np.empty({n})"]
-    for i in range(n):
-        lines.append(f"_b[{i}] = {vec}_{i}")
-        for j in range(n):
-            lines.append(f"_A[{i}, {j}] = {mat}_{i}_{j}")
-    lines.append("_solve_small(_A, _b)")
-    for i in range(n):
-        lines.append(f"{sol}_{i} = _b[{i}]")
-    return lines
-
-
+# ======================================================================= generated-code helper ==
 @_maybe_njit
 def _solve_small(A, b):
     """Solve ``A x = b`` in place (``b`` becomes ``x``) by Gaussian elimination, partial pivoting."""
@@ -596,151 +702,36 @@ def _solve_small(A, b):
         b[k] = s / A[k, k]
 
 
-def _solve_small_checked(A, b):
-    """Plain-Python :func:`_solve_small` that raises ``ZeroDivisionError`` at a zero pivot.
-
-    Used by generated code on the plain path (Python floats raise where numpy scalars would
-    give ``inf``), so that a singular mass matrix is reported instead of integrated.
-    """
-    n = len(b)
-    for k in range(n):
-        p = k
-        big = abs(A[k][k])
-        for i in range(k + 1, n):
-            if abs(A[i][k]) > big:
-                big = abs(A[i][k])
-                p = i
-        if big == 0.0:
-            raise ZeroDivisionError("singular matrix")
-        if p != k:
-            A[k], A[p] = A[p], A[k]
-            b[k], b[p] = b[p], b[k]
-        piv = A[k][k]
-        for i in range(k + 1, n):
-            m = A[i][k] / piv
-            for j in range(k, n):
-                A[i][j] -= m * A[k][j]
-            b[i] -= m * b[k]
-    for k in range(n - 1, -1, -1):
-        s = b[k]
-        for j in range(k + 1, n):
-            s -= A[k][j] * b[j]
-        b[k] = s / A[k][k]
-
-
-def plain_function(name: str, source: str):
-    """Execute generated ``source`` as plain Python and return the function ``name``.
-
-    For the plain path (the first calls of a new system, or no numba): the arrays of the
-    source are replaced by lists of Python floats, which are faster than numpy scalars in
-    scalar code, and a singular linear solve raises ``ZeroDivisionError``.
-    """
-    source = source.replace("np.empty((", "_empty2((").replace("np.empty(", "_empty1(")
-    source = re.sub(r"_A\[(\d+), (\d+)\]", r"_A[\1][\2]", source)
-    namespace = {"math": math, "np": np, "_solve_small": _solve_small_checked,
-                 "_empty1": lambda n: [0.0] * n,
-                 "_empty2": lambda shape: [[0.0] * shape[1] for _ in range(shape[0])]}
-    exec(compile(source, f"<mechanics generated {name} (plain)>", "exec"), namespace)
-    return namespace[name]
-
-
-def _generated_dir():
-    """Directory for generated source files (so numba can cache their machine code), or None."""
-    base = os.environ.get("MECHANICS_CACHE_DIR")
-    if not base:
-        numba_dir = os.environ.get("NUMBA_CACHE_DIR")
-        base = (os.path.join(numba_dir, "mechanics_generated") if numba_dir
-                else os.path.join(os.path.expanduser("~"), ".cache", "mechanics", "generated"))
-    try:
-        os.makedirs(base, exist_ok=True)
-    except OSError:
-        return None
-    return base if os.access(base, os.W_OK) else None
-
-
-#: Bump when the generated code or its compile options change (old cache files are then unused).
-_CODEGEN_VERSION = "3"
-_HEADER = "import math\nimport numpy as np\nfrom mechanics._compiled import _solve_small\n\n\n"
-
-
-def compile_rhs(name: str, key: str, make_source: Callable[[], str]):
-    """Compile generated source of a function ``name(t, y, out, p)``.
-
-    ``make_source()`` returns the source; ``key`` is a deterministic description of
-    it (the expressions it computes): with numba on, the source is written to a file
-    named by the hash of ``key`` (in ``$MECHANICS_CACHE_DIR``, else
-    ``$NUMBA_CACHE_DIR/mechanics_generated``, else ``~/.cache/mechanics/generated``) and
-    compiled with ``cache=True``, so a system met before (same equations, same parameter
-    values) loads its machine code from disk instead of generating and compiling it
-    again. Without numba the same source runs as plain Python.
-    """
-    namespace = {"math": math, "np": np, "_solve_small": _solve_small}
-    if not numba_enabled():
-        exec(compile(make_source(), f"<mechanics generated {name}>", "exec"), namespace)
-        return namespace[name]
-    import hashlib
-    import importlib.util
-
-    digest = hashlib.sha1(f"{_CODEGEN_VERSION}\n{_nb.__version__}\n{name}\n{key}".encode()).hexdigest()[:20]
-    folder = _generated_dir()
-    source = None
-    if folder is not None:
-        path = os.path.join(folder, f"gen_{digest}.py")
-        try:
-            if not os.path.exists(path):
-                source = make_source()
-                tmp = f"{path}.{os.getpid()}.tmp"
-                with open(tmp, "w") as fh:
-                    fh.write(_HEADER + source)
-                os.replace(tmp, path)
-            modname = f"mechanics_generated_{digest}"
-            module = sys.modules.get(modname)
-            if module is None:
-                spec = importlib.util.spec_from_file_location(modname, path)
-                module = importlib.util.module_from_spec(spec)
-                sys.modules[modname] = module  # numba's cache re-imports it by name
-                spec.loader.exec_module(module)
-            obj = getattr(module, name)
-            if not isinstance(obj, _nb.core.registry.CPUDispatcher):
-                obj = _nb.njit(RHS_SIGNATURE, cache=True, error_model="numpy")(obj)
-                setattr(module, name, obj)  # generated code that imports it gets the compiled one
-            return obj
-        except Exception:  # unwritable or broken cache: compile in memory
-            pass
-    source = source or make_source()
-    exec(compile(source, f"<mechanics generated {name}>", "exec"), namespace)
-    return _nb.njit(RHS_SIGNATURE, error_model="numpy")(namespace[name])
-
-
 def python_rhs(rhs: Callable) -> Callable:
-    """Wrap ``rhs(t, y) -> dy/dt`` as ``f(t, y, out, p)`` (for the Python kernels; ``p`` unused)."""
+    """Wrap ``rhs(t, y) -> dy/dt`` as ``f(t, y, out, p)`` (for the Python kernels; ``p`` unused).
+
+    Examples
+    --------
+    >>> f = python_rhs(lambda t, y: -y)
+    >>> out = np.zeros(2)
+    >>> f(0.0, np.array([1.0, 2.0]), out)
+    >>> out.tolist()
+    [-1.0, -2.0]
+    """
     def f(t, y, out, p=None):
         out[:] = rhs(t, y)
     return f
-
-
-_BUILDS: list = []  # background builds, finished at exit (so that their disk cache gets written)
-
-
-@__import__("atexit").register
-def _finish_builds(timeout: float = 60.0):
-    for th in _BUILDS:
-        th.join(timeout)
 
 
 class CompiledRHS:
     """A right-hand side ``rhs(t, y) -> dy/dt`` that also carries compiled code.
 
     Calling it runs the reference (plain) implementation; :func:`mechanics.integrate.simulate`
-    looks for the attributes below and uses the compiled kernels when numba is on.
+    asks :meth:`for_simulate` for the compiled function and runs the compiled kernels when it
+    gets one.
 
     Parameters
     ----------
     reference : callable
         ``reference(t, y) -> dy/dt`` (numpy), the reference implementation.
-    build : callable
-        ``build() -> f(t, y, out, p)``, called at most once, on first use; may raise (then
-        the reference path is used).
+    build : callable, optional
+        ``build() -> f(t, y, out, p)`` for hand-written kernels of the package (compiled on
+        first use, cached on disk); may raise (then the reference path is used).
     canonical : callable, optional
         ``canonical() -> (to_canonical, g, n)`` for the symplectic integrator:
         ``to_canonical(t, y) -> z = (q, p)`` (numpy), ``g(t, z, out)`` writing
@@ -749,31 +740,45 @@ class CompiledRHS:
     params : array_like, optional
         The parameter vector ``p`` passed to the compiled function.
     background : bool, default False
-        Build the compiled code in the background: the first :func:`~mechanics.simulate` call
-        runs on the reference path (so the first result does not wait for numba), then a
-        daemon thread compiles; the second and later calls use the compiled code (waiting for
-        the build if it is still running, so which path a call takes depends only on how many
-        calls came before it, never on timing). Off when
-        :func:`background_compile_enabled` is false: then the first call compiles.
+        With ``code``: never wait for numba. A call runs compiled only if the compiled code is
+        ready (built in this process, or found complete in the disk cache); otherwise it runs on
+        the reference path, and after it a background build starts (see
+        :meth:`mechanics._codegen.GeneratedCode.start_build`). Without it (or when
+        :func:`background_compile_enabled` is false) the first call compiles.
+    code : callable, optional
+        ``code() -> GeneratedCode``: the system's generated code (shared by every parameter set
+        and every system with the same equations). Used instead of ``build``.
     """
 
-    def __init__(self, reference: Callable, build: Callable, canonical: Callable | None = None,
-                 params=None, background: bool = False):
+    def __init__(self, reference: Callable, build: Callable | None = None, canonical: Callable | None = None,
+                 params=None, background: bool = False, code: Callable | None = None):
+        if build is None and code is None:
+            raise ValueError("CompiledRHS needs build or code")
         self.reference = reference
         self.params = _p(params)
         self._build = build
+        self._code_factory = code
+        self._code = None
         self._canonical = canonical
         self._compiled = None
         self._canon = None
         self._canon_mode = None
         self._failed = False
         self._lock = threading.Lock()
-        self._thread = None
         self.background = bool(background)
         self.simulate_calls = 0
-        self.build_time = None
+        self.compiled_calls = 0
+        self._build_time = None
         self._plain = None        # the generated code as plain Python (PLAIN_PYTHON_RHS)
         self._shape = None        # state shape the reference accepted
+
+    # -- the shared generated code -------------------------------------------------------------
+    @property
+    def code(self):
+        """The :class:`mechanics._codegen.GeneratedCode` behind this right-hand side, or ``None``."""
+        if self._code is None and self._code_factory is not None:
+            self._code = self._code_factory()
+        return self._code
 
     def __call__(self, t, y):
         if PLAIN_PYTHON_RHS and not numba_enabled():
@@ -781,6 +786,11 @@ class CompiledRHS:
             if dy is not None:
                 return dy
         return self.reference(t, y)
+
+    def _plain_function(self):
+        if self._code_factory is not None:
+            return self.code.plain()
+        return self._build()   # numba off: the kernel's plain Python function
 
     def _plain_call(self, t, y):
         """``dy/dt`` from the generated code run as plain Python, or ``None`` (then the reference is used).
@@ -792,7 +802,7 @@ class CompiledRHS:
         """
         if self._plain is None:
             try:
-                self._plain = self._build()
+                self._plain = self._plain_function()
             except Exception:
                 self._plain = False
         if not self._plain:
@@ -804,11 +814,13 @@ class CompiledRHS:
             dy = self.reference(t, y)
             self._shape = y.shape
             return dy
-        out = np.empty(y.shape[0])
+        out = np.empty(y.shape[0]) if self._code_factory is None else [0.0] * y.shape[0]
         try:
-            self._plain(t, y, out, self.params)
-        except (ZeroDivisionError, IndexError, ValueError, TypeError):
+            self._plain(t, y if self._code_factory is None else y.tolist(), out,
+                        self.params if self._code_factory is None else self.params.tolist())
+        except (ZeroDivisionError, IndexError, ValueError, TypeError, OverflowError):
             return None
+        out = np.asarray(out, dtype=float)
         return out if np.all(np.isfinite(out)) else None
 
     def _build_now(self):
@@ -820,66 +832,84 @@ class CompiledRHS:
                 except Exception:  # unsupported expression: use the reference path
                     self._failed = True
                     return
-                self.build_time = time.perf_counter() - t0
+                self._build_time = time.perf_counter() - t0
+
+    @property
+    def build_time(self):
+        """Seconds the compiled code took to build or load (``None`` until it is ready)."""
+        return self.code.build_time if self._code_factory is not None else self._build_time
 
     @property
     def compiled(self):
         """The function ``f(t, y, out, p)`` (call it with ``p = self.params``), compiled with numba;
-        ``None`` if numba is off or compiling failed. Built on first access (this waits for a
-        background build that is running)."""
+        ``None`` if numba is off or compiling failed. Built on first access (this compiles now, or
+        waits for a background build that is running)."""
         if not numba_enabled() or self._failed:
             return None
+        if self._code_factory is not None:
+            try:
+                return self.code.compile_now()
+            except Exception:  # the source could not even be generated
+                self._failed = True
+                return None
         if self._compiled is None:
             self._build_now()
         return self._compiled
 
     @property
     def ready(self) -> bool:
-        """True if the compiled code is built (or will never be: numba off, or the build failed)."""
-        return self._compiled is not None or self._failed or not numba_enabled()
+        """True if the compiled code is ready to run (or never will be: numba off, or the build failed)."""
+        if not numba_enabled() or self._failed:
+            return True
+        if self._code_factory is not None:
+            return self.code.state in ("ready", "failed")
+        return self._compiled is not None
 
     def for_simulate(self):
         """The compiled function for one :func:`~mechanics.simulate` call, or ``None`` (reference path).
 
-        With ``background`` (and :func:`background_compile_enabled`) the first call gets
-        ``None``; :meth:`start_background_build` then starts the build after that call's result
-        is computed. Every later call gets the compiled function.
+        With ``background`` (and :func:`background_compile_enabled`) this never waits: it returns
+        the compiled function only if it is ready now (built in this process, or complete in the
+        disk cache, which is then loaded), else ``None``; :meth:`start_background_build` starts a
+        build after that call's result is computed. Otherwise the first call compiles.
         """
         self.simulate_calls += 1
         if not numba_enabled() or self._failed:
             return None
-        if self._compiled is None and self.background and self.simulate_calls == 1 \
-                and background_compile_enabled():
-            return None
-        return self.compiled
+        if self._code_factory is None or not (self.background and background_compile_enabled()):
+            f = self.compiled
+            if f is not None and self._code_factory is not None:
+                kernel("dop853")()
+        else:
+            try:
+                f = self.code.ready_function()
+            except Exception:
+                self._failed = True
+                return None
+        if f is not None:
+            self.compiled_calls += 1
+        return f
 
     def start_background_build(self):
-        """Start compiling in a daemon thread (no-op if built, running, or not enabled)."""
-        if self.ready or self._thread is not None or not background_compile_enabled():
+        """Start building in the background (no-op if ready, running, or not enabled)."""
+        if not (self.background and self._code_factory is not None and background_compile_enabled()) \
+                or self._failed:
             return
-        kernels = (_dop853_kernel,)
+        code = self.code
+        if code.state == "ready" and not kernel("dop853").ready():
+            run_yielding(kernel("dop853"), name="mechanics-kernel")   # rare: rhs compiled on request only
+            return
+        code.start_build()
 
-        def work():
-            try:
-                self._build_now()
-                for k in kernels:  # the integrator kernel: loaded from the disk cache or compiled
-                    k()
-            except Exception:  # pragma: no cover - a failed build leaves the reference path
-                pass
-
-        try:
-            self._thread = threading.Thread(target=work, name="mechanics-compile", daemon=True)
-            self._thread.start()
-            _BUILDS.append(self._thread)
-        except RuntimeError:  # pragma: no cover - no threads on this platform
-            self._thread = None
-            self.background = False
+    @property
+    def building(self) -> bool:
+        """True while a background build of the compiled code runs."""
+        return self._code_factory is not None and self._code is not None and self._code.state == "building"
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for a background build; return :attr:`ready`."""
-        th = self._thread
-        if th is not None:
-            th.join(timeout)
+        if self._code_factory is not None and self._code is not None:
+            self._code.wait(timeout)
         return self.ready
 
     @property
@@ -895,7 +925,6 @@ class CompiledRHS:
             except Exception:  # unsupported expression: no canonical form
                 self._canon = False
         return self._canon or None
-
 
 # ============================================================================ flip-time maps ==
 def _flip_times_py(f, q1, q2, t_max, dt, out, p):
@@ -957,10 +986,7 @@ def _flip_times_signature():
     return _nbt.void(_RHS_TYPE, f8[::1], f8[::1], f8, f8, f8[::1], f8[::1])
 
 
-if NUMBA_AVAILABLE:
-    _prange = _nb.prange
-else:  # pragma: no cover
-    _prange = range
+_prange = range  # numba.prange once :func:`_numba` has run (before any kernel is compiled)
 
 _flip_times_kernel = _lazy_kernel(_flip_times_py, _flip_times_signature, parallel=True)
 
@@ -979,11 +1005,45 @@ def flip_times(f, q1, q2, t_max, dt, p=None):
 def stacked_rhs(rhs: Callable, copies: int, n: int) -> "CompiledRHS":
     """Right-hand side of ``copies`` independent copies of a system stacked in one state vector.
 
-    ``Y = (y_1, ..., y_copies)`` with each ``y_c`` of length ``n`` (e.g. a reference orbit and
-    a nearby one, for Lyapunov exponents and separations). The result is a callable
-    ``rhs(t, Y)``; if ``rhs`` carries compiled code (``rhs.compiled``) the stacked one does too,
-    so :func:`mechanics.integrate.simulate` runs it in the compiled integrator.
+    Public as :func:`mechanics.integrate.stacked_rhs`.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y) -> dy/dt`` of one copy, ``y`` of length ``n`` (for instance the ``rhs`` of a
+        :class:`~mechanics.NumericLagrangianSystem`, state ``(q, q')``, or of a
+        :class:`~mechanics.NumericHamiltonianSystem`, state ``(q, p)``).
+    copies : int
+        Number of copies, at least 1.
+    n : int
+        Length of one copy's state, at least 1.
+
+    Returns
+    -------
+    CompiledRHS
+        ``rhs(t, Y)`` for ``Y = (y_1, ..., y_copies)`` (length ``copies * n``), each ``y_c``
+        evolving on its own (e.g. a reference orbit and a nearby one, for Lyapunov exponents
+        and separations, or a cloud of initial conditions). If ``rhs`` carries compiled code
+        (``rhs.compiled``) the stacked one does too, so :func:`mechanics.simulate` runs it in
+        the compiled integrator; otherwise it is integrated on the reference path.
+
+    Raises
+    ------
+    ValueError
+        If ``copies`` or ``n`` is not a positive integer.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.integrate import simulate, stacked_rhs
+    >>> pair = stacked_rhs(lambda t, y: np.array([y[1], -y[0]]), 2, 2)   # two harmonic oscillators
+    >>> traj = simulate(pair, [1.0, 0.0, 0.0, 1.0], (0.0, np.pi / 2), t_eval=[np.pi / 2])
+    >>> np.round(traj.y[:, -1], 8).tolist()
+    [0.0, -1.0, 1.0, 0.0]
     """
+    for name, value in (("copies", copies), ("n", n)):
+        if isinstance(value, bool) or not float(value).is_integer() or int(value) < 1:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
     copies, n = int(copies), int(n)
 
     def reference(t, Y):
@@ -999,6 +1059,7 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "CompiledRHS":
         if module.startswith("mechanics_generated_"):
             body = [f"for _c in range({copies}):",
                     f"    _base(t, y[_c * {n}:(_c + 1) * {n}], out[_c * {n}:(_c + 1) * {n}], p)"]
+            from ._codegen import compile_rhs, function_source
             return compile_rhs("_stacked_rhs", f"{module}.{py.__name__} x {copies} (n = {n})",
                                lambda: f"from {module} import {py.__name__} as _base\n\n\n"
                                + function_source("_stacked_rhs", "t, y, out, p", body))
@@ -1006,7 +1067,7 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "CompiledRHS":
         def stacked(t, y, out, p):  # not a generated module: compile in memory
             for c in range(copies):
                 base(t, y[c * n:(c + 1) * n], out[c * n:(c + 1) * n], p)
-        return _nb.njit(RHS_SIGNATURE, error_model="numpy")(stacked)
+        return _numba().njit(rhs_signature(), error_model="numpy")(stacked)
 
     return CompiledRHS(reference, build, params=getattr(rhs, "params", None))
 

@@ -20,14 +20,13 @@ keeps the energy error bounded over very long runs.
 
 from __future__ import annotations
 
-import weakref
 from functools import cached_property
 from typing import Mapping, Sequence
 
 import numpy as np
 import sympy as sp
 
-from ._compiled import CompiledRHS, plain_function
+from ._compiled import CompiledRHS
 from .integrate import Trajectory, simulate as _simulate
 
 __all__ = ["HamiltonianSystem", "NumericHamiltonianSystem", "legendre_transform", "pendulum_period", "poisson_bracket",
@@ -154,13 +153,35 @@ class HamiltonianSystem:
     def to_numeric(self, parameter_values: Mapping | None = None) -> "NumericHamiltonianSystem":
         """Compile Hamilton's equations to numeric ``rhs``, ``energy`` and ``simulate``.
 
+        The generated code takes the parameter values as arguments and is shared by every
+        parameter set and every system with the same ``H``: a new ``to_numeric(values)`` of a
+        Hamiltonian whose code is compiled runs compiled at its first call; one met for the
+        first time runs on the plain path while its code is compiled in the background.
+
+        Parameters
+        ----------
+        parameter_values : dict, optional
+            Value of every parameter of ``H``, keyed by sympy symbol or by its name.
+
+        Returns
+        -------
+        NumericHamiltonianSystem
+            State ``y = (q_1..q_n, p_1..p_n)``.
+
         Raises
         ------
         ValueError
             If a parameter has no value, a value is not finite, or a key is unknown.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> q, p, k = sp.symbols("q p k")
+        >>> osc = HamiltonianSystem(p ** 2 / 2 + k * q ** 2 / 2, [q], [p]).to_numeric({k: 1.0})
+        >>> osc.rhs(0.0, [1.0, 0.0]).tolist()
+        [0.0, -1.0]
         """
-        from .lagrangian import _called_from_package
-        return NumericHamiltonianSystem(self, parameter_values or {}, _background=not _called_from_package())
+        return NumericHamiltonianSystem(self, parameter_values or {})
 
     def __repr__(self) -> str:
         return f"HamiltonianSystem(coordinates={self.coordinates}, momenta={self.momenta})"
@@ -169,11 +190,20 @@ class HamiltonianSystem:
 class NumericHamiltonianSystem:
     """Numeric form of a :class:`HamiltonianSystem`; state ``y = (q_1..q_n, p_1..p_n)``.
 
-    ``rhs`` carries compiled code (numba, built in the background after the first result, as
-    for Lagrangian systems); ``simulate(..., method="gauss-legendre")`` is symplectic.
+    ``rhs`` carries compiled code (numba; as for Lagrangian systems, a call never waits for it:
+    until it is built in the background, calls run on the plain path);
+    ``simulate(..., method="gauss-legendre")`` is symplectic.
+
+    Parameters
+    ----------
+    system : HamiltonianSystem
+    parameter_values : mapping
+        Value of every parameter, keyed by symbol or name.
+    _background : bool, default True
+        Private: build the compiled code in the background (``False``: on the first call).
     """
 
-    def __init__(self, system: HamiltonianSystem, parameter_values: Mapping, *, _background: bool = False):
+    def __init__(self, system: HamiltonianSystem, parameter_values: Mapping, *, _background: bool = True):
         from .lagrangian import _match_parameters
         self.system = system
         self.n = n = system.n
@@ -183,7 +213,8 @@ class NumericHamiltonianSystem:
         self._code = code
         self._params = np.array([subs[s] for s in code.params], dtype=float)
         self._plist = list(map(float, self._params))
-        self._rhs = CompiledRHS(self._rhs_reference, code.compiled_rhs, params=self._params, background=_background)
+        self._rhs = CompiledRHS(self._rhs_reference, None, params=self._params, background=bool(_background),
+                                code=code.generated_rhs)
 
     def _rhs_reference(self, t, y):
         y = np.asarray(y, dtype=float)
@@ -221,18 +252,26 @@ class NumericHamiltonianSystem:
         return f"NumericHamiltonianSystem(n={self.n}, parameters={self.parameter_values})"
 
 
-_CODE = weakref.WeakKeyDictionary()
+_BY_STRUCTURE = None   # mechanics._codegen.StructureCache, made on first use
 
 
 def _hamiltonian_code(system: HamiltonianSystem) -> "_HamiltonianCode":
-    code = _CODE.get(system)
+    """The :class:`_HamiltonianCode` of ``system``: cached on the system and per structure."""
+    global _BY_STRUCTURE
+    code = system.__dict__.get("_hamiltonian_code_cache")
     if code is None:
-        code = _CODE[system] = _HamiltonianCode(system)
+        if _BY_STRUCTURE is None:
+            from ._codegen import StructureCache
+            _BY_STRUCTURE = StructureCache(64)
+        key = repr((sp.srepr(system.H), [sp.srepr(q) for q in system.coordinates],
+                    [sp.srepr(p) for p in system.momenta], sp.srepr(system.t)))
+        code = _BY_STRUCTURE.get(key, lambda: _HamiltonianCode(system))
+        system.__dict__["_hamiltonian_code_cache"] = code
     return code
 
 
 class _HamiltonianCode:
-    """Generated source of Hamilton's equations (plain Python and numba), and ``H`` (numpy)."""
+    """Generated source of Hamilton's equations (one :class:`~mechanics._codegen.GeneratedCode`), and ``H`` (numpy)."""
 
     def __init__(self, system: HamiltonianSystem):
         n = system.n
@@ -244,26 +283,29 @@ class _HamiltonianCode:
         ts = sp.Symbol("_t")
         self._subs = {**dict(zip(self.params, self._k)), **dict(zip(system.coordinates, self._zq)),
                       **dict(zip(system.momenta, self._zp)), system.t: ts}
-        from ._compiled import cse_lines, function_source
+        from ._codegen import cse_lines, function_source, generated_code
         targets = {f"out[{i}]": r.xreplace(self._subs) for i, r in enumerate(system.rates)}
         body = ["_t = t"] + [f"{k} = p[{i}]" for i, k in enumerate(self._k)]
         body += [f"_z{i} = y[{i}]" for i in range(2 * n)]
         self.source = function_source("_hamiltonian_rhs", "t, y, out, p", body + cse_lines(targets))
+        self._generated = generated_code("_hamiltonian_rhs", self.source, lambda: self.source)
         self.h = sp.lambdify((system.t, system.coordinates, system.momenta, self.params), system.H,
                              modules="numpy", cse=True)
-        self._plain = None
-        self._compiled = None
+
+    def generated_rhs(self):
+        """The shared :class:`~mechanics._codegen.GeneratedCode` of the right-hand side."""
+        return self._generated
 
     def plain(self):
-        if self._plain is None:
-            self._plain = plain_function("_hamiltonian_rhs", self.source)
-        return self._plain
+        """The right-hand side as plain Python (lists of floats)."""
+        return self._generated.plain()
 
     def compiled_rhs(self):
-        if self._compiled is None:
-            from ._compiled import compile_rhs
-            self._compiled = compile_rhs("_hamiltonian_rhs", self.source, lambda: self.source)
-        return self._compiled
+        """The right-hand side compiled now (numba; from the disk cache if it is there)."""
+        f = self._generated.compile_now()
+        if f is None:
+            raise RuntimeError(f"the generated Hamiltonian right-hand side does not compile: {self._generated.error}")
+        return f
 
 
 def _momentum_symbols(system, names=None) -> list:

@@ -17,17 +17,17 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ._compiled import dop853 as _dop853, gauss_legendre as _gauss_legendre, map_states as _map_states
 from ._compiled import numba_enabled as _numba_enabled, python_rhs as _python_rhs
-from ._compiled import gauss_legendre_tableau
+from ._compiled import simulation_running as _simulation_running
+from ._compiled import gauss_legendre_tableau, stacked_rhs
 from ._validation import finite, finite_array, positive
 
 _EPS = np.finfo(float).eps
 _GAUSS_LEGENDRE_NAMES = ("gauss-legendre", "gauss-legendre-6", "gl6")
 
-__all__ = ["Trajectory", "IntegrationError", "simulate", "gauss_legendre_tableau"]
+__all__ = ["Trajectory", "IntegrationError", "simulate", "gauss_legendre_tableau", "stacked_rhs"]
 
 
 class IntegrationError(RuntimeError):
@@ -159,12 +159,14 @@ def simulate(
     event functions, plain Python, are evaluated at every step, and their roots found by
     scipy's ``brentq`` on the step's dense output). Other methods use
     :func:`scipy.integrate.solve_ivp`. Set ``MECHANICS_DISABLE_NUMBA=1`` to force the
-    reference path; ``Trajectory.info["compiled"]`` says which path ran. A new
-    Lagrangian typed by the user (:meth:`LagrangianSystem.to_numeric
-    <mechanics.LagrangianSystem.to_numeric>` called from outside the package) answers its
-    first call on the reference path and is compiled in a background thread after it, so the
-    first result does not wait for numba; from the second call on the compiled kernel runs
-    (``MECHANICS_BACKGROUND_COMPILE=0`` compiles on the first call instead).
+    reference path; ``Trajectory.info["compiled"]`` says which path ran.
+
+    No call waits for a compiler: a system from :meth:`LagrangianSystem.to_numeric
+    <mechanics.LagrangianSystem.to_numeric>` runs compiled as soon as its generated code is
+    compiled (shared by all parameter values and all systems with the same equations, and
+    kept in an on-disk cache); until then each call runs on the plain path while a separate
+    process compiles it (``MECHANICS_BACKGROUND_COMPILE=0`` compiles on the first call
+    instead). So the path a call takes can depend on timing, the answer only to round-off.
 
     Returns
     -------
@@ -189,12 +191,15 @@ def simulate(
     if isinstance(method, str) and method.lower().replace("_", "-") in _GAUSS_LEGENDRE_NAMES:
         if events is not None:
             raise ValueError("events are not supported by method='gauss-legendre'")
-        return _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step)
+        with _simulation_running():
+            return _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step)
     if step is not None:
         raise ValueError("step applies only to the fixed-step method 'gauss-legendre'")
     fast = _compiled_rhs(rhs, for_simulate=True) if method == "DOP853" else None
     try:
-        return _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step, events, fast)
+        with _simulation_running():   # background builds yield the interpreter meanwhile
+            return _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step, events,
+                                             fast)
     finally:
         start = getattr(rhs, "start_background_build", None)
         if fast is None and start is not None and method == "DOP853":
@@ -215,6 +220,8 @@ def _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_s
             if traj is not None:
                 return traj
         # failure: rerun the reference path, which raises the reference error
+    from scipy.integrate import solve_ivp
+
     sol = solve_ivp(rhs, t_span, y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                     max_step=max_step, events=events)
     if not sol.success:
@@ -254,8 +261,8 @@ def _compiled_rhs(rhs, for_simulate=False):
     """The compiled ``f(t, y, out)`` carried by ``rhs`` (``rhs.compiled``), or ``None``.
 
     With ``for_simulate``, a right-hand side that builds its code in the background
-    (:class:`mechanics._compiled.CompiledRHS` with ``background=True``) answers its first
-    call on the reference path (``None`` here) and starts compiling after it.
+    (:class:`mechanics._compiled.CompiledRHS` with ``background=True``) gives its compiled
+    function only if it is ready (``None`` here otherwise: the call runs on the reference path).
     """
     if not _numba_enabled():
         return None
@@ -327,8 +334,8 @@ def _gauss_legendre_run(rhs, y0, t0, h, n_steps, compiled, canonical, use_numba)
 
 def _dense_step(fun, t_old, y_old, t_new, y_new):
     """scipy's DOP853 dense output on the step ``[t_old, t_new]`` (stages recomputed in numpy)."""
-    from scipy.integrate._ivp import dop853_coefficients as dc
-    from scipy.integrate._ivp.rk import Dop853DenseOutput, rk_step
+    from . import _dop853_tables as dc
+    from ._events import Dop853DenseOutput, rk_step
 
     n_st = dc.N_STAGES
     h = t_new - t_old
@@ -368,7 +375,7 @@ def _dop853_with_events(f, p, y0, t_span, t_eval, rtol, atol, max_step, events):
     is found with scipy's own routine (``brentq`` on the DOP853 dense output of that step), with
     the same ``direction``/``terminal`` rules. Returns ``None`` if the kernel failed.
     """
-    from scipy.integrate._ivp.ivp import find_active_events, handle_events, prepare_events
+    from ._events import find_active_events, handle_events, prepare_events
 
     t0, t1 = t_span
     ts, ys, nfev, status = _dop853(f, t0, t1, y0, None, rtol=rtol, atol=atol, max_step=max_step, p=p)

@@ -24,8 +24,6 @@ State convention of the numeric system: ``y = (q_1, ..., q_n, qdot_1, ..., qdot_
 
 from __future__ import annotations
 
-import sys
-import weakref
 from functools import cached_property
 from typing import Mapping, Sequence
 
@@ -33,7 +31,7 @@ import numpy as np
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
-from ._compiled import CompiledRHS, plain_function
+from ._compiled import CompiledRHS
 from ._validation import finite
 from .integrate import Trajectory, simulate as _simulate
 
@@ -112,16 +110,6 @@ def euler_lagrange(L, coordinates, t) -> list:
     coords = _check_coordinates(coordinates, t)
     L = _check_lagrangian(L, coords, t, strict=False)
     return [sp.Eq(sp.diff(sp.diff(L, q.diff(t)), t) - sp.diff(L, q), 0) for q in coords]
-
-
-def _called_from_package(depth: int = 2) -> bool:
-    """True if the caller ``depth`` frames up is a module of this package (not user code)."""
-    try:
-        frame = sys._getframe(depth)
-    except (AttributeError, ValueError):  # pragma: no cover - no frame introspection
-        return False
-    name = frame.f_globals.get("__name__", "") or ""
-    return name.startswith("mechanics.") or name == "mechanics"
 
 
 def _sample_points(rng, n_points, n_q, n_params):
@@ -542,7 +530,7 @@ class LagrangianSystem:
 
     # -- numeric -----------------------------------------------------------------------------
     def to_numeric(self, parameter_values: Mapping | None = None, *,
-                   baumgarte: float = DEFAULT_BAUMGARTE) -> "NumericLagrangianSystem":
+                   baumgarte: float = DEFAULT_BAUMGARTE, _reference: str = "plain") -> "NumericLagrangianSystem":
         """Compile to numeric ``rhs``, ``energy`` and ``simulate``.
 
         Parameters
@@ -555,22 +543,44 @@ class LagrangianSystem:
             ``g'' + 2 alpha g' + alpha^2 g = 0``, so round-off and truncation errors that move
             the state off the constraint surface decay like ``exp(-alpha t)`` instead of
             growing. ``0`` switches it off.
+        _reference : {"plain", "numpy"}, default "plain"
+            Private (the package's own systems pass ``"numpy"``): the path used while nothing
+            is compiled. ``"plain"``: the generated source as plain Python, compiled in the
+            background, never waited for. ``"numpy"``: ``numpy.linalg.solve`` of the lambdified
+            mass matrix and forcing (the arithmetic of the book's stored numbers), compiled on
+            the first call. The choice is this argument alone, never who calls.
+
+        Returns
+        -------
+        NumericLagrangianSystem
+            State ``y = (q_1..q_n, q'_1..q'_n)``.
 
         Raises
         ------
         ValueError
             If a parameter has no value, a value is not finite, a key is unknown, the
-            dissipation function is negative for these values, or ``baumgarte < 0``.
+            dissipation function is negative for these values, ``baumgarte < 0``, or
+            ``_reference`` is neither ``"plain"`` nor ``"numpy"``.
 
         Notes
         -----
-        The first ``simulate`` of a system defined outside the package runs on the plain
-        (numpy/scipy) path, so the first result does not wait for numba; the compiled code is
-        then built in a background thread and used from the second call on (see
-        :func:`mechanics.simulate`).
+        The numeric code is generated once per structure (the equations with the parameters
+        as arguments), not per parameter set: a new ``to_numeric(other_values)`` of a system
+        whose code is compiled, in this process or in the on-disk cache, runs compiled at its
+        first call. A system met for the first time runs on the plain path while a separate
+        process compiles its code (see :func:`mechanics.simulate`): no call waits for numba.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> t, k = sp.symbols("t k", positive=True)
+        >>> x = sp.Function("x")(t)
+        >>> spring = LagrangianSystem(x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t)
+        >>> traj = spring.to_numeric({k: 4.0}).simulate([1.0, 0.0], (0.0, 1.0), t_eval=[1.0])
+        >>> round(float(traj.y[0, -1]), 8) == round(float(np.cos(2.0)), 8)
+        True
         """
-        return NumericLagrangianSystem(self, parameter_values or {}, baumgarte=baumgarte,
-                                       _background=not _called_from_package())
+        return NumericLagrangianSystem(self, parameter_values or {}, baumgarte=baumgarte, _reference=_reference)
 
     def __repr__(self) -> str:
         names = ", ".join(str(q.func) for q in self.coordinates)
@@ -629,7 +639,9 @@ class NumericLagrangianSystem:
     """
 
     def __init__(self, system: LagrangianSystem, parameter_values: Mapping, *,
-                 baumgarte: float = DEFAULT_BAUMGARTE, _background: bool = False):
+                 baumgarte: float = DEFAULT_BAUMGARTE, _reference: str = "plain"):
+        if _reference not in ("plain", "numpy"):
+            raise ValueError(f"_reference must be 'plain' or 'numpy', got {_reference!r}")
         self.system = system
         self.n = n = len(system.coordinates)
         self.m = len(system.constraints)
@@ -641,8 +653,8 @@ class NumericLagrangianSystem:
             system._check_dissipation_sign(subs)
         self.parameter_values = {str(k): v for k, v in subs.items()}
         # The numeric code takes the parameter values as arguments: it is generated once per
-        # LagrangianSystem and shared by all its parameter sets (a slider move that changes a
-        # parameter builds no new code).
+        # structure and shared by all parameter sets (and all systems with the same equations),
+        # so a parameter sweep or a slider over a parameter compiles nothing new.
         self._code = code = _numeric_code(system)
         values = [subs[sym] for sym in code.params]
         if self.m:
@@ -652,11 +664,12 @@ class NumericLagrangianSystem:
         if self.m:
             self._params_exact[-1] = 0.0  # multipliers without the stabilisation terms
         self._plist = list(map(float, self._params))
-        self._numpy_reference = not _background
+        self._numpy_reference = _reference == "numpy"
         pv = tuple(self._params)
-        self._rhs = CompiledRHS(self._rhs_reference, code.compiled_rhs,
+        self._rhs = CompiledRHS(self._rhs_reference, None,
                                 (lambda: code.canonical(pv)) if code.canonical_possible else None,
-                                params=self._params, background=_background)
+                                params=self._params, background=not self._numpy_reference,
+                                code=code.generated_rhs)
 
     # -- state checks -------------------------------------------------------------------------
     def _state(self, y, name="y") -> np.ndarray:
@@ -902,15 +915,36 @@ class NumericLagrangianSystem:
         return f"NumericLagrangianSystem(n={self.n}{extra}, parameters={self.parameter_values})"
 
 
-# -- numeric code shared by all parameter sets of a system ------------------------------------
-_NUMERIC_CODE = weakref.WeakKeyDictionary()
+# -- numeric code shared by all parameter sets of a system, and by systems of the same structure ---
+_MAX_STRUCTURES = 64
+_BY_STRUCTURE = None   # mechanics._codegen.StructureCache, made on first use
+
+
+def _structural_key(system: LagrangianSystem) -> str:
+    """What the numeric code depends on: ``L``, coordinates, time, constraints, dissipation, forces.
+
+    Two systems built from the same expressions have the same key (sympy expressions print
+    deterministically with ``srepr``), so they share their generated and compiled code.
+    """
+    forces = sorted(((sp.srepr(q), sp.srepr(Q)) for q, Q in system.forces.items()))
+    return repr((sp.srepr(system.L), [sp.srepr(q) for q in system.coordinates], sp.srepr(system.t),
+                 [sp.srepr(g) for g in system.constraints], sp.srepr(system.dissipation), forces))
 
 
 def _numeric_code(system: LagrangianSystem) -> "_NumericCode":
-    """The :class:`_NumericCode` of ``system`` (built on first use, then cached)."""
-    code = _NUMERIC_CODE.get(system)
+    """The :class:`_NumericCode` of ``system``: cached on the system and per structure.
+
+    The structural cache keeps the most recent ``_MAX_STRUCTURES`` structures (their code holds
+    the first system of that structure alive, for its symbolic results).
+    """
+    global _BY_STRUCTURE
+    code = system.__dict__.get("_numeric_code_cache")
     if code is None:
-        code = _NUMERIC_CODE[system] = _NumericCode(system)
+        if _BY_STRUCTURE is None:
+            from ._codegen import StructureCache
+            _BY_STRUCTURE = StructureCache(_MAX_STRUCTURES)
+        code = _BY_STRUCTURE.get(_structural_key(system), lambda: _NumericCode(system))
+        system.__dict__["_numeric_code_cache"] = code  # a cycle system <-> code, collected as usual
     return code
 
 
@@ -922,12 +956,13 @@ class _NumericCode:
     takes the Baumgarte rate as one more entry of the parameter vector. The right-hand side is
     generated once as Python source (one common-subexpression elimination); it runs as plain
     Python (:meth:`plain_aux`, the reference path) and the same source is compiled with numba
-    (:meth:`compiled_rhs`, cached on disk). ``h(q, u, p)`` and the constraint functions are
-    numpy (``lambdify`` with ``cse``), built on first use.
+    (:meth:`generated_rhs`, a :class:`mechanics._codegen.GeneratedCode` shared by every system
+    that generates the same source, cached on disk). ``h(q, u, p)`` and the constraint
+    functions are numpy (``lambdify`` with ``cse``), built on first use.
     """
 
     def __init__(self, system: LagrangianSystem):
-        self._system = weakref.ref(system)  # a strong reference would keep the cache key alive
+        self._system_ref = system  # the first system of this structure (its symbolic results)
         self.n = len(system.coordinates)
         self.m = len(system.constraints)
         self.params = sorted(system.parameters, key=lambda s: (str(s), sp.srepr(s)))
@@ -935,13 +970,13 @@ class _NumericCode:
         self._alpha = sp.Symbol(f"_k{len(self.params)}")
         self._ksubs = dict(zip(self.params, self._k))
         self.canonical_possible = not (system.constraints or system.dissipation != 0 or system.forces)
-        self._compiled = None
+        self._rhs_code = None
         self._canonical = None
         self._plain_aux = None
 
     @property
     def system(self) -> LagrangianSystem:
-        return self._system()
+        return self._system_ref
 
     def _kargs(self):
         return self._k + ([self._alpha] if self.m else [])
@@ -999,7 +1034,7 @@ class _NumericCode:
     def _sources(self):
         """``(key, rhs_source, aux_source)``: the right-hand side ``f(t, y, out, p)`` writing
         ``(q', q'')``, and ``aux(t, y, out, p)`` writing ``(q'', lambda)``; one CSE for both."""
-        from ._compiled import cse_lines, function_source, solve_lines
+        from ._codegen import cse_lines, function_source, solve_lines
         n, m, system = self.n, self.m, self.system
         ts = sp.Symbol("_t")
         A, b = system._augmented_sym(self._alpha)
@@ -1014,19 +1049,26 @@ class _NumericCode:
         aux = function_source("_lagrangian_aux", "t, y, out, p", body + [f"out[{i}] = a_{i}" for i in range(N)])
         return rhs, rhs, aux
 
+    def generated_rhs(self):
+        """The :class:`~mechanics._codegen.GeneratedCode` of ``f(t, y, out, p)`` writing ``(q', q'')``."""
+        if self._rhs_code is None:
+            from ._codegen import generated_code
+            self._rhs_code = generated_code("_lagrangian_rhs", self._sources[1], lambda: self._sources[1])
+        return self._rhs_code
+
     def plain_aux(self):
         """Plain-Python ``aux(t, y, out, p)`` writing ``(q'', lambda)`` (lists of floats)."""
         if self._plain_aux is None:
-            self._plain_aux = plain_function("_lagrangian_aux", self._sources[2])
+            from ._codegen import generated_code
+            self._plain_aux = generated_code("_lagrangian_aux", self._sources[2], lambda: self._sources[2]).plain()
         return self._plain_aux
 
     def compiled_rhs(self):
-        """``f(t, y, out, p)`` from the mass-matrix form, with a small numeric linear solve (numba)."""
-        if self._compiled is None:
-            from ._compiled import compile_rhs
-            key, source, _ = self._sources
-            self._compiled = compile_rhs("_lagrangian_rhs", key, lambda: source)
-        return self._compiled
+        """``f(t, y, out, p)`` compiled now (numba; loaded from the disk cache if it is there)."""
+        f = self.generated_rhs().compile_now()
+        if f is None:
+            raise RuntimeError(f"the generated right-hand side does not compile: {self.generated_rhs().error}")
+        return f
 
     def canonical(self, pv):
         """Canonical (Hamiltonian) form for the symplectic integrator, or ``None``.
@@ -1055,7 +1097,7 @@ class _NumericCode:
         return to_canonical, g, n
 
     def _build_canonical(self):
-        from ._compiled import compile_rhs, cse_lines, function_source, solve_lines
+        from ._codegen import compile_rhs, cse_lines, function_source, solve_lines
         n, system = self.n, self.system
         q, u = system._q, system._u
         M = system._mass_sym
