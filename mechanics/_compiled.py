@@ -1042,7 +1042,11 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "CompiledRHS":
     [0.0, -1.0, 1.0, 0.0]
     """
     for name, value in (("copies", copies), ("n", n)):
-        if isinstance(value, bool) or not float(value).is_integer() or int(value) < 1:
+        try:
+            ok = not isinstance(value, bool) and float(value).is_integer() and int(value) >= 1
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
             raise ValueError(f"{name} must be a positive integer, got {value!r}")
     copies, n = int(copies), int(n)
 

@@ -220,7 +220,7 @@ def test_compiled_events_match_solve_ivp(terminal, with_t_eval):
 
 
 def test_stacked_rhs_compiled_and_reference_agree():
-    from mechanics._compiled import stacked_rhs
+    from mechanics.integrate import stacked_rhs
 
     pair = stacked_rhs(DP.rhs, 2, 4)
     Y = np.concatenate([CHAOTIC, CHAOTIC + 1e-8])
@@ -232,3 +232,239 @@ def test_stacked_rhs_compiled_and_reference_agree():
     np.testing.assert_allclose(fast.y, ref.y, rtol=0, atol=1e-9)
     plain = stacked_rhs(lambda t, y: -y, 3, 1)  # no compiled base: reference only
     assert plain.compiled is None and np.allclose(plain(0.0, [1.0, 2.0, 3.0]), [-1.0, -2.0, -3.0])
+    for bad in (0, -1, 1.5, "two"):
+        with pytest.raises(ValueError, match="copies"):
+            stacked_rhs(DP.rhs, bad, 4)
+    with pytest.raises(ValueError, match="n must"):
+        stacked_rhs(DP.rhs, 2, 0)
+
+
+# ======================================================= speed without surprises (issue 17) ==
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+from mechanics import _codegen
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _anharmonic(c, name="x"):
+    """A one-coordinate Lagrangian whose structure is new to the process (``c`` picks it)."""
+    t = sp.Symbol("t")
+    k = sp.Symbol("k", positive=True)
+    x = sp.Function(name)(t)
+    return LagrangianSystem(x.diff(t) ** 2 / 2 - k * x ** 2 / 2 - sp.Rational(1, c) * x ** 4, [x], t), k
+
+
+@pytest.fixture
+def background(monkeypatch, tmp_path):
+    """Background builds on, with an empty cache of generated code."""
+    monkeypatch.setenv("MECHANICS_BACKGROUND_COMPILE", "1")
+    monkeypatch.setenv("MECHANICS_CACHE_DIR", str(tmp_path))
+    return tmp_path
+
+
+@needs_numba
+def test_new_to_numeric_of_a_compiled_system_runs_compiled_at_its_first_call(background):
+    S, k = _anharmonic(101)
+    first = S.to_numeric({k: 1.0})
+    assert first.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is False   # nothing compiled yet
+    assert first.rhs.wait(600)
+    for value in (0.5, 2.0, 3.0):   # a parameter sweep: every new parameter set runs compiled at once
+        N = S.to_numeric({k: value})
+        traj = N.simulate([1.0, 0.0], (0.0, 2.0), t_eval=[2.0])
+        assert traj.info["compiled"] is True
+        ref = simulate(N.rhs.reference, [1.0, 0.0], (0.0, 2.0), t_eval=[2.0])
+        np.testing.assert_allclose(traj.y, ref.y, rtol=0, atol=1e-10)
+    # a second LagrangianSystem built from the same expression shares the compiled code
+    S2, k2 = _anharmonic(101)
+    assert S2 is not S
+    N2 = S2.to_numeric({k2: 1.5})
+    assert N2.rhs.code is first.rhs.code and N2._code is first._code
+    assert N2.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is True
+
+
+@needs_numba
+def test_a_call_while_the_build_runs_takes_the_plain_path(background, monkeypatch):
+    release = threading.Event()
+    started = threading.Event()
+    original = _codegen.GeneratedCode._build_in_thread
+
+    def slow_build(self):  # a build that cannot finish before the test says so
+        started.set()
+        release.wait(600)
+        original(self)
+
+    monkeypatch.setattr(_codegen, "_processes_allowed", lambda: False)   # build in a thread
+    monkeypatch.setattr(_codegen.GeneratedCode, "_build_in_thread", slow_build)
+    S, k = _anharmonic(103)
+    N = S.to_numeric({k: 1.0})
+    first = N.simulate([1.0, 0.0], (0.0, 2.0))
+    assert started.wait(60) and N.rhs.building
+    for _ in range(3):   # the build is still running: these calls do not wait for it
+        again = N.simulate([1.0, 0.0], (0.0, 2.0))
+        assert again.info["compiled"] is False
+        np.testing.assert_array_equal(again.y, first.y)
+    assert N.rhs.building
+    release.set()
+    assert N.rhs.wait(600)
+    assert N.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is True
+
+
+@needs_numba
+def test_background_build_in_a_separate_process(background):
+    S, k = _anharmonic(107)
+    N = S.to_numeric({k: 1.0})
+    assert N.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is False
+    code = N.rhs.code
+    proc = code._proc
+    assert proc is not None and proc.args[1:3] == ["-m", "mechanics._build_worker"]
+    assert N.rhs.wait(600) and proc.returncode == 0
+    assert code.cached_complete()
+    assert N.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is True
+
+
+@needs_numba
+def test_unwritable_cache_falls_back_to_an_in_memory_build(background, monkeypatch, tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    monkeypatch.setenv("MECHANICS_CACHE_DIR", str(blocker / "cache"))
+    assert _codegen.generated_dir() is None
+    S, k = _anharmonic(109)
+    N = S.to_numeric({k: 1.0})
+    assert N.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is False
+    assert N.rhs.code._proc is None
+    assert N.rhs.wait(600)
+    assert N.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is True
+
+
+@needs_numba
+def test_fresh_process_finds_the_disk_cache_and_runs_compiled_at_the_first_call(tmp_path):
+    script = (
+        "import sys, json, sympy as sp\n"
+        "from mechanics import LagrangianSystem\n"
+        "t = sp.Symbol('t'); k = sp.Symbol('k', positive=True); x = sp.Function('x')(t)\n"
+        "S = LagrangianSystem(x.diff(t)**2/2 - k*x**2/2 - x**4/113, [x], t)\n"
+        "N = S.to_numeric({k: float(sys.argv[1])})\n"
+        "tr = N.simulate([1.0, 0.0], (0.0, 2.0))\n"
+        "N.rhs.wait(600)\n"
+        "print(json.dumps(tr.info['compiled']))\n")
+    env = {**os.environ, "MECHANICS_CACHE_DIR": str(tmp_path), "MECHANICS_BACKGROUND_COMPILE": "1",
+           "PYTHONPATH": str(ROOT)}
+    runs = [subprocess.run([sys.executable, "-c", script, value], env=env, capture_output=True, text=True,
+                           timeout=900) for value in ("1.0", "2.0")]
+    for r in runs:
+        assert r.returncode == 0, r.stderr[-2000:]
+    assert [r.stdout.strip().splitlines()[-1] for r in runs] == ["false", "true"]
+
+
+def test_no_build_without_numba_or_with_background_compile_off(monkeypatch, background):
+    S, k = _anharmonic(127)
+    monkeypatch.setenv("MECHANICS_BACKGROUND_COMPILE", "0")
+    N = S.to_numeric({k: 1.0})
+    traj = N.simulate([1.0, 0.0], (0.0, 2.0))
+    assert traj.info["compiled"] is _compiled.numba_enabled()   # compiled on the first call
+    assert N.rhs.code._proc is None and N.rhs.code._thread is None
+    S2, k2 = _anharmonic(131)
+    monkeypatch.setenv("MECHANICS_BACKGROUND_COMPILE", "1")
+    monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")
+    N2 = S2.to_numeric({k2: 1.0})
+    for _ in range(2):
+        assert N2.simulate([1.0, 0.0], (0.0, 2.0)).info["compiled"] is False
+    assert N2.rhs.code.state == "new" and not N2.rhs.building
+
+
+# ------------------------------------------------------------------ explicit reference path
+def test_reference_path_is_an_explicit_argument_not_the_caller():
+    S, k = _anharmonic(137)
+    plain = S.to_numeric({k: 2.0})
+    numpy_path = S.to_numeric({k: 2.0}, _reference="numpy")
+    assert plain._numpy_reference is False and plain.rhs.background is True
+    assert numpy_path._numpy_reference is True and numpy_path.rhs.background is False
+    y = np.array([0.7, -0.3])
+    np.testing.assert_allclose(plain.rhs.reference(0.0, y), numpy_path.rhs.reference(0.0, y), rtol=1e-14, atol=0)
+    # hand-derived: x'' = -k x - 4 x^3 / 137
+    assert plain.accelerations(0.0, y)[0] == pytest.approx(-2.0 * 0.7 - 4 * 0.7 ** 3 / 137, rel=1e-14)
+    # the same call made from a module that claims to be part of the package: the same path
+    namespace = {"__name__": "mechanics.pretend", "S": S, "k": k}
+    exec("N = S.to_numeric({k: 2.0})", namespace)
+    assert namespace["N"]._numpy_reference is False and namespace["N"].rhs.background is True
+    with pytest.raises(ValueError, match="_reference"):
+        S.to_numeric({k: 2.0}, _reference="fast")
+    import mechanics.lagrangian as lagrangian
+    assert not hasattr(lagrangian, "_called_from_package")
+
+
+def test_package_systems_keep_the_numpy_reference():
+    from mechanics.pendulums import DoublePendulum
+    assert DoublePendulum().numeric._numpy_reference is True
+
+
+# --------------------------------------------------------------------------- public/private
+def test_no_module_imports_a_private_scipy_module():
+    import re
+    pattern = re.compile(r"^\s*(from|import)\s+scipy(\.\w+)*\._\w*|scipy(\.\w+)*\._\w+\s+import", re.M)
+    offenders = []
+    for path in (ROOT / "mechanics").glob("*.py"):
+        text = path.read_text()
+        offenders += [f"{path.name}: {m.group(0).strip()}" for m in pattern.finditer(text)]
+        offenders += [f"{path.name}: {line.strip()}" for line in text.splitlines()
+                      if re.search(r"scipy(\.\w+)*\._", line) and re.search(r"\b(import|from)\b", line)
+                      and not line.lstrip().startswith("#")]
+    assert offenders == []
+    book = (ROOT / "book" / "02_3b_hamiltonian.ipynb").read_text()
+    assert "mechanics._compiled" not in book
+
+
+def test_vendored_dop853_tables_match_scipy():
+    from mechanics import _dop853_tables as ours
+    theirs = pytest.importorskip("scipy.integrate._ivp.dop853_coefficients")
+    for name in ("A", "B", "C", "E3", "E5", "D"):
+        np.testing.assert_array_equal(getattr(ours, name), getattr(theirs, name))
+    assert (ours.N_STAGES, ours.N_STAGES_EXTENDED, ours.INTERPOLATOR_POWER) == (12, 16, 7)
+    assert "BSD" in (ROOT / "mechanics" / "_events.py").read_text()[:2000]
+    assert "BSD" in (ROOT / "mechanics" / "_dop853_tables.py").read_text()[:2000]
+
+
+def test_vendored_event_helpers_follow_solve_ivp_rules():
+    from mechanics._events import find_active_events, prepare_events
+
+    def ev(t, y):
+        return y[0]
+    ev.terminal, ev.direction = 2, -1
+    events, max_events, direction = prepare_events(ev)
+    assert max_events.tolist() == [2.0] and direction.tolist() == [-1.0]
+    assert find_active_events([1.0], [-1.0], direction).tolist() == [0]
+    assert find_active_events([-1.0], [1.0], direction).tolist() == []
+    ev.terminal = -1
+    with pytest.raises(ValueError, match="terminal"):
+        prepare_events(ev)
+
+
+def test_import_mechanics_is_lazy_and_exposes_all_names():
+    code = ("import sys, mechanics\n"
+            "heavy = [m for m in ('sympy', 'numba', 'scipy', 'matplotlib') if m in sys.modules]\n"
+            "missing = [n for n in mechanics.__all__ if n not in dir(mechanics)]\n"
+            "values = [getattr(mechanics, n) for n in mechanics.__all__]\n"
+            "from mechanics import LagrangianSystem, simulate, DoublePendulum\n"
+            "print(heavy, missing, len(values) == len(mechanics.__all__))\n")
+    r = subprocess.run([sys.executable, "-c", code], env={**os.environ, "PYTHONPATH": str(ROOT)},
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.strip() == "[] [] True"
+    import mechanics
+    with pytest.raises(AttributeError, match="no_such_name"):
+        mechanics.no_such_name
+
+
+def test_simulation_running_and_yielding_thread():
+    assert not _compiled.simulation_running.active()
+    order = []
+    with _compiled.simulation_running():
+        assert _compiled.simulation_running.active()
+        th = _compiled.run_yielding(lambda: order.append(sum(range(10_000))))
+        th.join(60)
+    assert order == [sum(range(10_000))] and not _compiled.simulation_running.active()

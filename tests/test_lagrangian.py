@@ -685,24 +685,26 @@ def test_no_multipliers_without_constraints():
 
 
 # ================================================================ first result without waiting
-def test_first_simulate_of_a_new_system_runs_plain_then_compiled(monkeypatch):
+def test_first_simulate_of_a_new_system_runs_plain_then_compiled(monkeypatch, tmp_path):
     from mechanics import _compiled
 
     monkeypatch.setenv("MECHANICS_BACKGROUND_COMPILE", "1")
+    monkeypatch.setenv("MECHANICS_CACHE_DIR", str(tmp_path))  # an empty cache: nothing compiled yet
     a = sp.Symbol("a", positive=True)
     x = sp.Function("x")(t)
     N = LagrangianSystem(x.diff(t) ** 2 / 2 - a * x ** 4 / 4 - x ** 2 / 7, [x], t).to_numeric({a: 0.3})
     first = N.simulate([1.0, 0.0], (0.0, 5.0))
     assert first.info["compiled"] is False
-    second = N.simulate([1.0, 0.0], (0.0, 5.0))  # waits for the background build if still running
+    N.rhs.wait(600)  # a call never waits for the build; the test does
+    second = N.simulate([1.0, 0.0], (0.0, 5.0))
     assert second.info["compiled"] is _compiled.numba_enabled()
     np.testing.assert_allclose(second.y[:, -1], first.y[:, -1], rtol=0, atol=1e-10)
-    # with numba disabled: no thread, everything on the plain path
+    # with numba disabled: no build, everything on the plain path
     monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")
     N2 = LagrangianSystem(x.diff(t) ** 2 / 2 - a * x ** 4 / 4 - x ** 2 / 9, [x], t).to_numeric({a: 0.3})
     for _ in range(2):
         assert N2.simulate([1.0, 0.0], (0.0, 1.0)).info["compiled"] is False
-    assert N2.rhs._thread is None
+    assert N2.rhs.code.state == "new" and not N2.rhs.building
 
 
 def test_package_systems_compile_on_first_use_user_systems_in_the_background():
