@@ -4,7 +4,9 @@ Arguments: ``PATH MODNAME NAME KERNELS MARKER STAMP``. Compiles the function ``N
 generated module file ``PATH`` (imported as ``MODNAME``) and the package kernels ``KERNELS``
 (comma-separated, e.g. ``dop853``) with numba, ``cache=True``, into the on-disk cache that the
 calling process shares, then writes ``MARKER`` (containing ``STAMP``): the cache is complete.
-Runs at a lower priority (``nice`` 5) so that the interactive process keeps the CPU it needs.
+On a machine with one CPU it runs at a lower priority (``nice`` 5), so that the interactive
+process keeps most of it; with two or more it runs at normal priority on another CPU (at a lower
+one, on a machine loaded by other work, it would hardly progress).
 Started by :meth:`mechanics._codegen.GeneratedCode.start_build`; exit status 0 on success.
 """
 
@@ -17,7 +19,8 @@ import sys
 def main(argv) -> int:
     path, modname, name, kernels, marker, stamp = argv
     try:
-        os.nice(5)
+        if (os.cpu_count() or 1) < 2:
+            os.nice(5)
     except (AttributeError, OSError):  # pragma: no cover - no nice on this platform
         pass
     from mechanics import _codegen, _compiled

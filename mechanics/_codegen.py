@@ -441,8 +441,8 @@ class GeneratedCode:
     def start_build(self) -> bool:
         """Build in the background (no-op unless ``state`` is ``"new"``); True if a build started.
 
-        A separate process compiles the function and the DOP853 kernel into the disk cache (it
-        runs at a lower priority, ``nice`` 5); a daemon thread of this process waits for it and
+        A separate process compiles the function and the DOP853 kernel into the disk cache (see
+        :mod:`mechanics._build_worker`); a daemon thread of this process waits for it and
         then loads the machine code, yielding the GIL while a simulation runs. Without a writable
         cache directory (or with ``MECHANICS_BUILD_PROCESS=0``) that thread compiles in memory.
         Never started without numba, under Pyodide, or with ``MECHANICS_BACKGROUND_COMPILE=0``.

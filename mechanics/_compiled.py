@@ -72,8 +72,15 @@ __all__ = [
     "stacked_rhs",
 ]
 
-#: True if numba can be imported (looked up without importing it).
-NUMBA_AVAILABLE = importlib.util.find_spec("numba") is not None
+def _numba_installed() -> bool:
+    try:
+        return importlib.util.find_spec("numba") is not None
+    except (ImportError, ValueError):  # a finder that refuses it (as in Pyodide), or a broken entry
+        return False
+
+
+#: True if numba can be imported (looked up without importing it; False once an import failed).
+NUMBA_AVAILABLE = _numba_installed()
 _nb = None     # the numba module, once :func:`_numba` has imported it
 _nbt = None    # numba.types
 _RHS_TYPE = None
@@ -115,12 +122,16 @@ def background_compile_enabled() -> bool:
 
 def _numba():
     """Import numba (once) and set up what the kernels need: types, signatures, compiled helpers."""
-    global _nb, _nbt, _RHS_TYPE, RHS_SIGNATURE, _prange
+    global _nb, _nbt, _RHS_TYPE, RHS_SIGNATURE, _prange, NUMBA_AVAILABLE
     if _nb is None:
         with _NUMBA_LOCK:
             if _nb is None:
-                import numba
-                from numba import types
+                try:
+                    import numba
+                    from numba import types
+                except ImportError:   # found but not importable: the plain paths from now on
+                    NUMBA_AVAILABLE = False
+                    raise
 
                 _nbt = types
                 RHS_SIGNATURE = types.void(types.float64, types.float64[::1], types.float64[::1],
