@@ -10,8 +10,9 @@ every angle 0.5 rad, 10 s at rtol = 1e-10, atol = 1e-12) is set up and integrate
 each in a fresh interpreter (so that no sympy or numba cache of one route helps another):
 
 * **engine**: ``LagrangianSystem(L, q, t).to_numeric(values).simulate(y0, (0, 10))``, the default:
-  the first call runs on the plain path while nothing is compiled, numba compiles in a
-  background thread afterwards, later calls run compiled;
+  calls run on the plain path while nothing is compiled, numba compiles in a separate process
+  meanwhile, and calls run compiled once it is done (``rhs.wait()`` below waits for that, so that
+  "later call" measures the compiled path; ``benchmarks/first_calls.py`` times every call instead);
 * **engine, compile first** (the behaviour before): ``MECHANICS_BACKGROUND_COMPILE=0`` and an
   empty cache for generated code, so the first call waits for numba;
 * **usual route**: ``sympy.physics.mechanics.LagrangesMethod`` + ``lambdify(cse=True)`` of the

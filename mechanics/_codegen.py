@@ -447,8 +447,8 @@ class GeneratedCode:
         cache directory (or with ``MECHANICS_BUILD_PROCESS=0``) that thread compiles in memory.
         Never started without numba, under Pyodide, or with ``MECHANICS_BACKGROUND_COMPILE=0``.
         """
-        if not _compiled.background_compile_enabled():
-            return False
+        if self.state != "new" or not _compiled.background_compile_enabled():
+            return False   # (checked without the lock: a build that is loading holds it)
         with self._lock:
             if self.state != "new":
                 return False
@@ -471,28 +471,26 @@ class GeneratedCode:
         _compiled._numba()                      # import numba meanwhile (yielding the GIL)
         _compiled._numba_helpers()
         rc = self._proc.wait()
-        self._proc_returncode = rc
-        with self._lock:
-            if rc == 0:
-                self._compile_in_process()      # loads the machine code the worker cached
-                if self.state == "ready":
-                    _load_kernels()
-                    self._mark_complete()
-            else:
-                self.error = RuntimeError(f"background build exited with status {rc}")
-                self._compile_fallback_or_fail()
+        # no lock held from here on: a call that starts meanwhile must not wait for the loading
+        if rc == 0:
+            _load_kernels()                     # the kernel first: "ready" means it can run
+            self._compile_in_process()          # loads the machine code the worker cached
+            if self.state == "ready":
+                self._mark_complete()
+        else:
+            self.error = RuntimeError(f"background build exited with status {rc}")
+            self._compile_fallback_or_fail()
 
     def _compile_fallback_or_fail(self):
         """The worker failed (e.g. no usable interpreter): compile here, yielding the GIL."""
-        self._compile_in_process()
-        if self.state == "ready":
-            _load_kernels()
+        self._build_in_thread()
 
     def _build_in_thread(self):
-        with self._lock:
-            self._compile_in_process()
-            if self.state == "ready":
-                _load_kernels()
+        try:
+            _load_kernels()
+        except Exception:  # pragma: no cover - the kernel does not build: the plain path stays
+            pass
+        self._compile_in_process()
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for a background build (if any); return True if the compiled code is ready."""

@@ -907,6 +907,8 @@ class CompiledRHS:
                 or self._failed:
             return
         code = self.code
+        if code.state == "building":
+            return
         if code.state == "ready" and not kernel("dop853").ready():
             run_yielding(kernel("dop853"), name="mechanics-kernel")   # rare: rhs compiled on request only
             return
