@@ -232,8 +232,8 @@ class simulation_running:
     """Context manager around one simulation: background threads yield the GIL meanwhile.
 
     :func:`mechanics.simulate` enters it; :func:`run_yielding` threads then run at most
-    ``_YIELD_RUN`` seconds at a time and sleep ``_YIELD_PAUSE`` seconds between (a quarter of
-    the time), so a build in the background makes a simulation at most about 1.33x slower.
+    ``_YIELD_RUN`` seconds at a time and sleep ``_YIELD_PAUSE`` seconds between (a tenth of
+    the time), so their Python work makes a simulation at most about 1.1x slower.
 
     Examples
     --------
@@ -261,15 +261,15 @@ class simulation_running:
 
 
 _YIELD_RUN = 0.001
-_YIELD_PAUSE = 0.003
+_YIELD_PAUSE = 0.009
 
 
 def run_yielding(target: Callable[[], None], name: str = "mechanics-background") -> threading.Thread:
     """Run ``target()`` in a daemon thread that gives the GIL back while a simulation runs.
 
     The thread traces its own Python calls (``sys.settrace``, this thread only): while
-    :class:`simulation_running` is active it runs for at most 1 ms, then sleeps 3 ms, so the
-    simulating thread keeps at least three quarters of the interpreter. When no simulation
+    :class:`simulation_running` is active it runs for at most 1 ms, then sleeps 9 ms, so the
+    simulating thread keeps about nine tenths of the interpreter. When no simulation
     runs, it runs at full speed. Exceptions of ``target`` are swallowed (a failed background
     job leaves the plain path). Returns the started thread.
 
