@@ -7,7 +7,6 @@ other module of the package except :mod:`mechanics._validation`, and takes syste
 
 * :func:`_match_parameters`: ``{symbol: float}`` from parameter values keyed by symbol or name.
 * :func:`_lambdify_state`: the numeric ``f(t, y)`` of a symbolic function of a system's state.
-* :func:`_called_from_package`: whether the caller is a module of this package.
 * :func:`_expression_structure`: the scalar expressions of an expression, Matrix, list or dict, and how to
   put their samples back in that shape (``evaluate`` of the numeric systems).
 * :func:`_states_of`: the states of a trajectory checked against a system's state names.
@@ -15,7 +14,6 @@ other module of the package except :mod:`mechanics._validation`, and takes syste
 
 from __future__ import annotations
 
-import sys
 from typing import Mapping
 
 import numpy as np
@@ -83,16 +81,6 @@ def _lambdify_state(system, expr, parameter_values: Mapping):
         return np.broadcast_to(out, np.broadcast_shapes(np.shape(t), s.shape[1:])).copy()
 
     return evaluate
-
-
-def _called_from_package(depth: int = 2) -> bool:
-    """True if the caller ``depth`` frames up is a module of this package (not user code)."""
-    try:
-        frame = sys._getframe(depth)
-    except (AttributeError, ValueError):  # pragma: no cover - no frame introspection
-        return False
-    name = frame.f_globals.get("__name__", "") or ""
-    return name.startswith("mechanics.") or name == "mechanics"
 
 
 def _moved(module: str, moves: Mapping[str, object]):

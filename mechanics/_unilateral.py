@@ -66,7 +66,7 @@ def reduced_numeric(numeric, kept: tuple):
         names = {str(p) for p in sub.parameters}
         values = {k: v for k, v in numeric.parameter_values.items() if k in names}
         cache[kept] = type(numeric)(sub, values, baumgarte=numeric.baumgarte,
-                                    _background=not numeric._numpy_reference)
+                                    _reference="numpy" if numeric._numpy_reference else "plain")
     return cache[kept]
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._validation import finite, finite_array, positive
-from ._compiled import stacked_rhs
+from .integrate import stacked_rhs
 from .integrate import simulate as _simulate
 
 __all__ = [

@@ -17,17 +17,19 @@ from dataclasses import dataclass, field, replace as _replace
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ._compiled import dop853 as _dop853, gauss_legendre as _gauss_legendre, map_states as _map_states
 from ._compiled import numba_enabled as _numba_enabled, python_rhs as _python_rhs
+from ._compiled import simulation_running as _simulation_running
 from ._compiled import gauss_legendre_tableau
+from . import _compiled
 from ._validation import finite, finite_array, positive, time_span as _check_span
 
 _EPS = np.finfo(float).eps
 _GAUSS_LEGENDRE_NAMES = ("gauss-legendre", "gauss-legendre-6", "gl6")
 
-__all__ = ["Trajectory", "UnknownStateError", "IntegrationError", "simulate", "gauss_legendre_tableau"]
+__all__ = ["Trajectory", "UnknownStateError", "IntegrationError", "simulate", "gauss_legendre_tableau",
+           "stacked_rhs"]
 
 
 class IntegrationError(RuntimeError):
@@ -347,12 +349,14 @@ def simulate(
     event functions, plain Python, are evaluated at every step, and their roots found by
     scipy's ``brentq`` on the step's dense output). Other methods use
     :func:`scipy.integrate.solve_ivp`. Set ``MECHANICS_DISABLE_NUMBA=1`` to force the
-    reference path; ``Trajectory.info["compiled"]`` says which path ran. A new
-    Lagrangian typed by the user (:meth:`LagrangianSystem.to_numeric
-    <mechanics.LagrangianSystem.to_numeric>` called from outside the package) answers its
-    first call on the reference path and is compiled in a background thread after it, so the
-    first result does not wait for numba; from the second call on the compiled kernel runs
-    (``MECHANICS_BACKGROUND_COMPILE=0`` compiles on the first call instead).
+    reference path; ``Trajectory.info["compiled"]`` says which path ran.
+
+    No call waits for a compiler: a system from :meth:`LagrangianSystem.to_numeric
+    <mechanics.LagrangianSystem.to_numeric>` runs compiled as soon as its generated code is
+    compiled (shared by all parameter values and all systems with the same equations, and
+    kept in an on-disk cache); until then each call runs on the plain path while a separate
+    process compiles it (``MECHANICS_BACKGROUND_COMPILE=0`` compiles on the first call
+    instead). So the path a call takes can depend on timing, the answer only to round-off.
 
     Returns
     -------
@@ -377,13 +381,15 @@ def simulate(
     if isinstance(method, str) and method.lower().replace("_", "-") in _GAUSS_LEGENDRE_NAMES:
         if events is not None:
             raise ValueError("events are not supported by method='gauss-legendre'")
-        return _named(rhs, _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step))
+        with _simulation_running():
+            return _named(rhs, _simulate_gauss_legendre(rhs, y0, t_span, t_eval, step, max_step))
     if step is not None:
         raise ValueError("step applies only to the fixed-step method 'gauss-legendre'")
     fast = _compiled_rhs(rhs, for_simulate=True) if method == "DOP853" else None
     try:
-        return _named(rhs, _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_step,
-                                                     events, fast))
+        with _simulation_running():   # background builds yield the interpreter meanwhile
+            return _named(rhs, _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol,
+                                                         max_step, events, fast))
     finally:
         start = getattr(rhs, "start_background_build", None)
         if fast is None and start is not None and method == "DOP853":
@@ -404,6 +410,8 @@ def _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_s
             if traj is not None:
                 return traj
         # failure: rerun the reference path, which raises the reference error
+    from scipy.integrate import solve_ivp
+
     sol = solve_ivp(rhs, t_span, y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                     max_step=max_step, events=events)
     if not sol.success:
@@ -443,8 +451,8 @@ def _compiled_rhs(rhs, for_simulate=False):
     """The compiled ``f(t, y, out)`` carried by ``rhs`` (``rhs.compiled``), or ``None``.
 
     With ``for_simulate``, a right-hand side that builds its code in the background
-    (:class:`mechanics._compiled.CompiledRHS` with ``background=True``) answers its first
-    call on the reference path (``None`` here) and starts compiling after it.
+    (:class:`mechanics._compiled.CompiledRHS` with ``background=True``) gives its compiled
+    function only if it is ready (``None`` here otherwise: the call runs on the reference path).
     """
     if not _numba_enabled():
         return None
@@ -516,8 +524,8 @@ def _gauss_legendre_run(rhs, y0, t0, h, n_steps, compiled, canonical, use_numba)
 
 def _dense_step(fun, t_old, y_old, t_new, y_new):
     """scipy's DOP853 dense output on the step ``[t_old, t_new]`` (stages recomputed in numpy)."""
-    from scipy.integrate._ivp import dop853_coefficients as dc
-    from scipy.integrate._ivp.rk import Dop853DenseOutput, rk_step
+    from . import _dop853_tables as dc
+    from ._events import Dop853DenseOutput, rk_step
 
     n_st = dc.N_STAGES
     h = t_new - t_old
@@ -557,7 +565,7 @@ def _dop853_with_events(f, p, y0, t_span, t_eval, rtol, atol, max_step, events):
     is found with scipy's own routine (``brentq`` on the DOP853 dense output of that step), with
     the same ``direction``/``terminal`` rules. Returns ``None`` if the kernel failed.
     """
-    from scipy.integrate._ivp.ivp import find_active_events, handle_events, prepare_events
+    from ._events import find_active_events, handle_events, prepare_events
 
     t0, t1 = t_span
     ts, ys, nfev, status = _dop853(f, t0, t1, y0, None, rtol=rtol, atol=atol, max_step=max_step, p=p)
@@ -617,3 +625,75 @@ def _dop853_with_events(f, p, y0, t_span, t_eval, rtol, atol, max_step, events):
         else:
             t_out, y_out = np.empty(0), np.empty((n, 0))
     return Trajectory(t=t_out, y=y_out, nfev=nfev, method="DOP853", info=info)
+
+
+def stacked_rhs(rhs: Callable, copies: int, n: int) -> "_compiled.CompiledRHS":
+    """Right-hand side of ``copies`` independent copies of a system stacked in one state vector.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y) -> dy/dt`` of one copy, ``y`` of length ``n`` (for instance the ``rhs`` of a
+        :class:`~mechanics.NumericLagrangianSystem`, state ``(q, q')``, or of a
+        :class:`~mechanics.NumericHamiltonianSystem`, state ``(q, p)``).
+    copies : int
+        Number of copies, at least 1.
+    n : int
+        Length of one copy's state, at least 1.
+
+    Returns
+    -------
+    CompiledRHS
+        ``rhs(t, Y)`` for ``Y = (y_1, ..., y_copies)`` (length ``copies * n``), each ``y_c``
+        evolving on its own (e.g. a reference orbit and a nearby one, for Lyapunov exponents
+        and separations, or a cloud of initial conditions). If ``rhs`` carries compiled code
+        (``rhs.compiled``) the stacked one does too, so :func:`mechanics.simulate` runs it in
+        the compiled integrator; otherwise it is integrated on the reference path.
+
+    Raises
+    ------
+    ValueError
+        If ``copies`` or ``n`` is not a positive integer.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.integrate import simulate, stacked_rhs
+    >>> pair = stacked_rhs(lambda t, y: np.array([y[1], -y[0]]), 2, 2)   # two harmonic oscillators
+    >>> traj = simulate(pair, [1.0, 0.0, 0.0, 1.0], (0.0, np.pi / 2), t_eval=[np.pi / 2])
+    >>> np.round(traj.y[:, -1], 8).tolist()
+    [0.0, -1.0, 1.0, 0.0]
+    """
+    for name, value in (("copies", copies), ("n", n)):
+        try:
+            ok = not isinstance(value, bool) and float(value).is_integer() and int(value) >= 1
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    copies, n = int(copies), int(n)
+
+    def reference(t, Y):
+        Y = np.asarray(Y, dtype=float)
+        return np.concatenate([np.asarray(rhs(t, Y[c * n:(c + 1) * n]), dtype=float) for c in range(copies)])
+
+    def build():
+        base = getattr(rhs, "compiled", None)
+        if base is None:
+            raise RuntimeError("no compiled base right-hand side")
+        py = getattr(base, "py_func", None)
+        module = getattr(py, "__module__", "") or ""
+        if module.startswith("mechanics_generated_"):
+            body = [f"for _c in range({copies}):",
+                    f"    _base(t, y[_c * {n}:(_c + 1) * {n}], out[_c * {n}:(_c + 1) * {n}], p)"]
+            from ._codegen import compile_rhs, function_source
+            return compile_rhs("_stacked_rhs", f"{module}.{py.__name__} x {copies} (n = {n})",
+                               lambda: f"from {module} import {py.__name__} as _base\n\n\n"
+                               + function_source("_stacked_rhs", "t, y, out, p", body))
+
+        def stacked(t, y, out, p):  # not a generated module: compile in memory
+            for c in range(copies):
+                base(t, y[c * n:(c + 1) * n], out[c * n:(c + 1) * n], p)
+        return _compiled._numba().njit(_compiled.rhs_signature(), error_model="numpy")(stacked)
+
+    return _compiled.CompiledRHS(reference, build, params=getattr(rhs, "params", None))

@@ -27,7 +27,8 @@ import sympy as sp
 from ._validation import finite_array, positive
 from ._common import _states_of
 from .integrate import Trajectory, simulate as _simulate
-from ._compiled import CompiledRHS, compile_rhs, function_source
+from ._codegen import compile_rhs, function_source
+from ._compiled import CompiledRHS
 from .lagrangian import LagrangianSystem
 
 __all__ = [
@@ -104,7 +105,7 @@ def _numeric(kind: str, values: tuple):
     else:
         system = double_pendulum_lagrangian()
         names = ("m1", "m2", "l1", "l2", "g")
-    return system.to_numeric(dict(zip(names, values)))
+    return system.to_numeric(dict(zip(names, values)), _reference="numpy")
 
 
 def _states(y, n_state: int, name: str = "y") -> np.ndarray:

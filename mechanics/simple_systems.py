@@ -109,7 +109,7 @@ def polar_to_cartesian(y) -> np.ndarray:
 
 @lru_cache(maxsize=16)
 def _central_numeric(coordinates: str, m: float, k: float):
-    return central_force_lagrangian(coordinates).to_numeric({"m": m, "k": k})
+    return central_force_lagrangian(coordinates).to_numeric({"m": m, "k": k}, _reference="numpy")
 
 
 @dataclass(frozen=True)

@@ -124,7 +124,7 @@ def test_the_required_set_is_what_the_chapters_use():
     names = {f"{m}.{n}" for m, n in required_names()}
     for expected in ("mechanics.simulate", "mechanics.widgets.explore_double_pendulum",
                      "mechanics.plotting.use_book_style", "mechanics.diagrams.spring_mass",
-                     "mechanics._compiled.stacked_rhs", "mechanics.pendulums.TAYLOR_BETA"):
+                     "mechanics.integrate.stacked_rhs", "mechanics.pendulums.TAYLOR_BETA"):
         assert expected in names, expected
 
 

@@ -28,17 +28,6 @@ matplotlib.use("Agg")
 # exactly the names still incomplete, so the set can only shrink and never goes stale.
 PENDING = {
     # mechanics._compiled
-    "mechanics._compiled.CompiledRHS",  # missing ['Examples']
-    "mechanics._compiled.background_compile_enabled",  # missing ['Returns', 'Examples']
-    "mechanics._compiled.compile_rhs",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.cse_lines",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.dop853",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.function_source",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.gauss_legendre",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.numba_enabled",  # missing ['Returns', 'Examples']
-    "mechanics._compiled.plain_function",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.python_rhs",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics._compiled.stacked_rhs",  # missing ['Parameters', 'Returns', 'Examples']
     "mechanics.integrate.gauss_legendre_tableau",  # missing ['Returns', 'Examples']
     # mechanics.constrained
     # mechanics.hamiltonian
