@@ -24,15 +24,17 @@ from ._validation import finite
 __all__: list = []
 
 
-def _match_parameters(params: set, parameter_values: Mapping) -> dict:
-    """``{symbol: float}`` from values keyed by symbol or by name (ValueError naming what is wrong)."""
+def _parameter_keys(params: set, parameter_values: Mapping):
+    """``(symbol, key, value)`` for each item of ``parameter_values``, keyed by symbol or by name.
+
+    A symbol whose assumptions differ from the system's (``Symbol('m')`` against
+    ``Symbol('m', positive=True)``) matches by name. ValueError for an unknown, ambiguous or repeated key.
+    """
     by_name = {}
     for p in params:
         by_name.setdefault(str(p), []).append(p)
-    subs = {}
+    seen = set()
     for key, value in dict(parameter_values).items():
-        # keyed by symbol or by name; a symbol whose assumptions differ from the
-        # Lagrangian's (Symbol('m') vs Symbol('m', positive=True)) matches by name
         sym = key if isinstance(key, sp.Symbol) and key in params else None
         if sym is None:
             same = by_name.get(str(key), [])
@@ -43,8 +45,16 @@ def _match_parameters(params: set, parameter_values: Mapping) -> dict:
         if sym is None:
             raise ValueError(f"unknown parameter {key!r}; the Lagrangian's parameters are "
                              f"{sorted(map(str, params))}")
-        if sym in subs:
+        if sym in seen:
             raise ValueError(f"parameter {key} is given twice")
+        seen.add(sym)
+        yield sym, key, value
+
+
+def _match_parameters(params: set, parameter_values: Mapping) -> dict:
+    """``{symbol: float}`` from values keyed by symbol or by name (ValueError naming what is wrong)."""
+    subs = {}
+    for sym, key, value in _parameter_keys(params, parameter_values):
         try:
             v = complex(value)
         except (TypeError, ValueError):

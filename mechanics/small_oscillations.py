@@ -377,23 +377,10 @@ def _equilibrium_exprs(system, equilibrium) -> list:
 def _symbolic_parameters(system, parameter_values) -> dict:
     """``{parameter symbol: sympy value}`` for the given values (keyed by symbol or name); the
     others are left out (they stay symbols)."""
-    params = system.parameters
-    by_name = {}
-    for p in params:
-        by_name.setdefault(str(p), []).append(p)
+    from ._common import _parameter_keys
+
     out = {}
-    for key, value in dict(parameter_values or {}).items():
-        sym = key if isinstance(key, sp.Symbol) and key in params else None
-        if sym is None:
-            same = by_name.get(str(key), [])
-            if len(same) > 1:
-                raise ValueError(f"parameter name {str(key)!r} is ambiguous (symbols with different "
-                                 "assumptions share it); key the value by the symbol itself")
-            sym = same[0] if same else None
-        if sym is None:
-            raise ValueError(f"unknown parameter {key!r}; the Lagrangian's parameters are {sorted(map(str, params))}")
-        if sym in out:
-            raise ValueError(f"parameter {key} is given twice")
+    for sym, key, value in _parameter_keys(system.parameters, parameter_values or {}):
         if isinstance(value, (str, bytes)):
             raise ValueError(f"parameter {key} must be a real number or a sympy expression, got {value!r}")
         try:
