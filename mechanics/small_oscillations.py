@@ -209,7 +209,7 @@ class SymbolicNormalModes:
     parameters : set of sympy.Symbol
         The free symbols :meth:`subs` needs values for.
     characteristic_polynomial : sympy expression
-        ``det(K - omega2 M)`` in the symbol :attr:`omega2` (named ``omega^2``).
+        ``det(K - omega2 M)`` in the symbol :attr:`omega2` (named ``omega_sq``, so a power prints as ``omega_sq**2``).
 
     Examples
     --------
@@ -629,7 +629,7 @@ def _symbolic_modes(system, q0, pexprs) -> SymbolicNormalModes:
         raise ValueError(f"M or K is not finite at {q0}: a coordinate singularity")
     if vanishes_identically(M.det()):
         raise ValueError(f"the mass matrix at the equilibrium is singular: M = {M}")
-    w2 = sp.Symbol("omega^2")
+    w2 = sp.Symbol("omega_sq")
     roots, reason = None, None
     if n > 3:
         poly = None
