@@ -63,6 +63,29 @@ def poisson_bracket(f, g, coordinates, momenta):
     sympy expression
         ``{f, g}`` (expanded, not simplified). ``{q_i, p_j} = delta_ij``; ``df/dt = {f, H}`` for a
         function ``f`` without explicit time dependence; ``f`` is conserved iff ``{f, H} = 0``.
+
+    Raises
+    ------
+    ValueError
+        If the coordinates or momenta are empty, not plain sympy Symbols or not distinct, if
+        there are not as many momenta as coordinates, or if a symbol is in both.
+
+    Examples
+    --------
+    The canonical bracket, and the angular momentum ``L_z = x p_y - y p_x`` of the isotropic
+    oscillator, which is conserved because its bracket with ``H`` vanishes:
+
+    >>> import sympy as sp
+    >>> from mechanics import poisson_bracket
+    >>> q, p = sp.symbols("q p")
+    >>> poisson_bracket(q, p, [q], [p])
+    1
+    >>> x, y, px, py = sp.symbols("x y p_x p_y")
+    >>> Lz = x * py - y * px
+    >>> poisson_bracket(Lz, (px**2 + py**2) / 2 + (x**2 + y**2) / 2, [x, y], [px, py])
+    0
+    >>> poisson_bracket(x, Lz, [x, y], [px, py])        # L_z generates rotations: {x, L_z} = -y
+    -y
     """
     qs = _symbol_list("coordinates", coordinates)
     ps = _symbol_list("momenta", momenta)
@@ -88,12 +111,36 @@ class HamiltonianSystem:
 
     Attributes
     ----------
-    H, coordinates, momenta, t
+    H : sympy expression
+        The Hamiltonian (J when its symbols carry SI values).
+    coordinates, momenta : list of sympy.Symbol
+        The canonical pairs ``(q_i, p_i)``; the numeric state is ``y = (q_1..q_n, p_1..p_n)``.
+    t : sympy.Symbol
+        The time symbol.
 
     Raises
     ------
     ValueError
-        If the coordinates or momenta are not distinct plain symbols, or do not pair up.
+        If the coordinates or momenta are not distinct plain symbols, or do not pair up, if ``t``
+        is not a Symbol, or if ``H`` is not an expression in plain symbols.
+
+    Examples
+    --------
+    The harmonic oscillator ``H = p^2/2 + k q^2/2`` (unit mass): Hamilton's equations, and a
+    symplectic run over one period ``2 pi / sqrt(k) = pi`` s that comes back to its start with
+    the energy kept:
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from mechanics import HamiltonianSystem
+    >>> q, p, k = sp.symbols("q p k")
+    >>> osc = HamiltonianSystem(p**2 / 2 + k * q**2 / 2, [q], [p])
+    >>> osc.equations
+    [Eq(Derivative(q(t), t), p(t)), Eq(Derivative(p(t), t), -k*q(t))]
+    >>> num = osc.to_numeric({k: 4.0})
+    >>> tr = num.simulate([1.0, 0.0], (0.0, np.pi), method="gauss-legendre", rtol=1e-10)
+    >>> np.allclose(tr.y[:, -1], [1.0, 0.0], atol=1e-6), np.allclose(num.energy(tr), 2.0, rtol=1e-8)
+    (True, True)
     """
 
     def __init__(self, H, coordinates, momenta, t=None):
@@ -195,13 +242,46 @@ class NumericHamiltonianSystem:
     until it is built in the background, calls run on the plain path);
     ``simulate(..., method="gauss-legendre")`` is symplectic.
 
+    Usually made by :meth:`HamiltonianSystem.to_numeric`.
+
     Parameters
     ----------
     system : HamiltonianSystem
+        The symbolic system.
     parameter_values : mapping
-        Value of every parameter, keyed by symbol or name.
+        Value of every parameter of ``H`` (SI units), keyed by symbol or name.
     _background : bool, default True
         Private: build the compiled code in the background (``False``: on the first call).
+
+    Attributes
+    ----------
+    system : HamiltonianSystem
+        The symbolic system.
+    n : int
+        Number of degrees of freedom; states have ``2 n`` entries ``(q_1..q_n, p_1..p_n)``.
+    parameter_values : dict
+        The parameter values, keyed by name.
+
+    Raises
+    ------
+    ValueError
+        If a parameter has no value, a value is not finite, or a key is unknown.
+
+    Examples
+    --------
+    The plane pendulum ``H = p^2/(2 m l^2) - m g l cos(theta)``: Hamilton's equations at
+    ``theta = pi/2``, at rest, give ``p' = -m g l``:
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from mechanics import HamiltonianSystem, NumericHamiltonianSystem
+    >>> th, p, m, g, l = sp.symbols("theta p_theta m g l")
+    >>> H = p**2 / (2 * m * l**2) - m * g * l * sp.cos(th)
+    >>> pend = NumericHamiltonianSystem(HamiltonianSystem(H, [th], [p]), {"m": 2.0, "g": 9.81, "l": 0.5})
+    >>> pend.rhs(0.0, [np.pi / 2, 0.0]).round(6).tolist()
+    [0.0, -9.81]
+    >>> pend.energy([0.0, 1.0])                     # 1/(2 m l^2) - m g l
+    -8.81
     """
 
     def __init__(self, system: HamiltonianSystem, parameter_values: Mapping, *, _background: bool = True):
@@ -503,8 +583,24 @@ def legendre_transform(system, momenta=None, *, simplify: bool = False) -> Hamil
     ------
     ValueError
         If the mass matrix ``d^2L/dq'dq'`` is singular (the momenta do not determine the
-        velocities), the velocities cannot be solved for, or the system has constraints,
-        dissipation or forces.
+        velocities), the velocities cannot be solved for, the system has constraints,
+        dissipation or forces, or ``momenta`` does not name one momentum per coordinate.
+
+    Examples
+    --------
+    The plane pendulum ``L = m l^2 theta'^2/2 + m g l cos(theta)``: ``p_theta = m l^2 theta'``
+    and ``H = T + U``:
+
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, legendre_transform
+    >>> t, m, g, l = sp.symbols("t m g l", positive=True)
+    >>> theta = sp.Function("theta")(t)
+    >>> pend = LagrangianSystem(m * l**2 * theta.diff(t)**2 / 2 + m * g * l * sp.cos(theta), [theta], t)
+    >>> H = legendre_transform(pend)
+    >>> H.H
+    -g*l*m*cos(theta) + p_theta**2/(2*l**2*m)
+    >>> H.coordinates, H.momenta
+    ([theta], [p_theta])
     """
     if system.constraints or system.dissipation != 0 or system.forces:
         raise ValueError("the Legendre transform applies to a Lagrangian alone: eliminate the constraints "
@@ -560,6 +656,36 @@ def polygon_area(q, p) -> float:
     carried by a flow it measures the phase-space area of the cloud (Liouville's theorem: kept
     by every Hamiltonian flow); the boundary must be sampled finely enough to follow its
     stretching.
+
+    Parameters
+    ----------
+    q, p : array_like, shape (N,)
+        The vertices' coordinates and momenta, in order around the polygon (``N >= 3``; the
+        polygon closes itself: do not repeat the first vertex).
+
+    Returns
+    -------
+    float
+        The signed area, in the units of ``q`` times those of ``p`` (J s for an angle and its
+        angular momentum): positive for counter-clockwise vertices, negative for clockwise.
+
+    Raises
+    ------
+    ValueError
+        If ``q`` and ``p`` are not 1-D arrays of the same length with at least 3 entries.
+
+    Examples
+    --------
+    The unit square, counter-clockwise and clockwise; a circle of radius 1 sampled at 400
+    points falls short of ``pi`` by the chords' ``pi^3 / (6 N^2)``:
+
+    >>> import numpy as np
+    >>> from mechanics.hamiltonian import polygon_area
+    >>> polygon_area([0, 1, 1, 0], [0, 0, 1, 1]), polygon_area([0, 0, 1, 1], [0, 1, 1, 0])
+    (1.0, -1.0)
+    >>> phi = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    >>> round(polygon_area(np.cos(phi), np.sin(phi)), 4)
+    3.1415
     """
     q = np.asarray(q, dtype=float)
     p = np.asarray(p, dtype=float)
@@ -573,8 +699,40 @@ def pendulum_period(amplitude, g: float = 9.81, l: float = 1.0):
 
     ``T = 4 sqrt(l/g) K(k)`` with ``k = sin(theta_0/2)`` and ``K(k) = int_0^{pi/2} dphi /
     sqrt(1 - k^2 sin^2 phi)`` the complete elliptic integral of the first kind (scipy's
-    ``ellipk`` takes ``m = k^2``). ``amplitude`` ``theta_0`` in rad, ``0 <= theta_0 < pi``
-    (array_like); the period grows without bound as ``theta_0 -> pi`` (the separatrix).
+    ``ellipk`` takes ``m = k^2``). The period grows without bound as ``theta_0 -> pi`` (the
+    separatrix).
+
+    Parameters
+    ----------
+    amplitude : float or array_like
+        The largest angle ``theta_0`` from the downward vertical, in rad, ``0 <= theta_0 < pi``.
+    g : float, default 9.81
+        Gravitational acceleration, in m/s^2 (> 0).
+    l : float, default 1.0
+        Length of the pendulum, in m (> 0).
+
+    Returns
+    -------
+    float or ndarray
+        The period in s: a float for a scalar ``amplitude``, an array of its shape otherwise.
+
+    Raises
+    ------
+    ValueError
+        If an amplitude is not finite or outside ``[0, pi)``, or ``g`` or ``l`` is not positive.
+
+    Examples
+    --------
+    At zero amplitude the small-oscillation period ``2 pi sqrt(l/g)``; at 90 degrees 18 % longer:
+
+    >>> import numpy as np
+    >>> from mechanics.hamiltonian import pendulum_period
+    >>> bool(np.isclose(pendulum_period(0.0), 2 * np.pi * np.sqrt(1.0 / 9.81)))
+    True
+    >>> round(pendulum_period(np.pi / 2) / pendulum_period(0.0), 4)
+    1.1803
+    >>> pendulum_period([0.1, 1.0, 2.0], l=0.5).round(3)
+    array([1.419, 1.513, 1.885])
     """
     from scipy.special import ellipk
 

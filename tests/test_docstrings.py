@@ -31,12 +31,6 @@ PENDING = {
     "mechanics.integrate.gauss_legendre_tableau",  # missing ['Returns', 'Examples']
     # mechanics.constrained
     # mechanics.hamiltonian
-    "mechanics.HamiltonianSystem",  # missing ['Examples']
-    "mechanics.NumericHamiltonianSystem",  # missing ['Parameters', 'Examples']
-    "mechanics.hamiltonian.pendulum_period",  # missing ['Parameters', 'Returns', 'Raises', 'Examples']
-    "mechanics.hamiltonian.polygon_area",  # missing ['Parameters', 'Returns', 'Raises', 'Examples']
-    "mechanics.legendre_transform",  # missing ['Examples']
-    "mechanics.poisson_bracket",  # missing ['Raises', 'Examples']
     # mechanics.integrate
     "mechanics.IntegrationError",  # missing ['Examples']
     "mechanics.simulate",  # missing ['Examples']
