@@ -563,7 +563,34 @@ _GL_A = np.array([[5 / 36, 2 / 9 - _SQ15 / 15, 5 / 36 - _SQ15 / 30],
 
 
 def gauss_legendre_tableau():
-    """Butcher tableau ``(A, b, c)`` of the 3-stage Gauss-Legendre method (order 6), as floats."""
+    """Butcher tableau ``(A, b, c)`` of the 3-stage Gauss-Legendre method (order 6), as floats.
+
+    The method of ``simulate(..., method="gauss-legendre")``: stages
+    ``K_i = f(t + c_i h, y + h sum_j A_ij K_j)``, update ``y + h sum_i b_i K_i``. The nodes
+    ``c = 1/2 -+ sqrt(15)/10, 1/2`` are the roots of the shifted Legendre polynomial of degree 3.
+
+    Returns
+    -------
+    A : ndarray, shape (3, 3)
+        The stage coefficients (a full matrix: the method is implicit).
+    b : ndarray, shape (3,)
+        The weights ``5/18, 4/9, 5/18``.
+    c : ndarray, shape (3,)
+        The nodes (fractions of a step). Fresh copies: changing them changes no integration.
+
+    Examples
+    --------
+    The row sums of ``A`` are the nodes, and the quadrature ``b`` is exact for ``c^k`` up to
+    ``k = 5`` (order 6):
+
+    >>> import numpy as np
+    >>> from mechanics.integrate import gauss_legendre_tableau
+    >>> A, b, c = gauss_legendre_tableau()
+    >>> c.round(4)
+    array([0.1127, 0.5   , 0.8873])
+    >>> bool(np.allclose(A.sum(axis=1), c)), [round(float(b @ c**k), 12) for k in (0, 1, 5)]
+    (True, [1.0, 0.5, 0.166666666667])
+    """
     return _GL_A.copy(), _GL_B.copy(), _GL_C.copy()
 
 

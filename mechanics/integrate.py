@@ -33,7 +33,23 @@ __all__ = ["Trajectory", "UnknownStateError", "IntegrationError", "simulate", "g
 
 
 class IntegrationError(RuntimeError):
-    """Raised when the ODE solver fails; the message carries the solver's reason."""
+    """Raised when the ODE solver fails; the message carries the solver's reason.
+
+    :func:`simulate` raises it when the solver gives up (for example at a finite-time blow-up,
+    where the step size shrinks to round-off) or the solution stops being finite. It is a
+    ``RuntimeError``: the input was valid, the integration was not possible.
+
+    Examples
+    --------
+    ``y' = y^2`` from ``y(0) = 1`` has the solution ``1 / (1 - t)``, which blows up at ``t = 1``:
+
+    >>> from mechanics import IntegrationError, simulate
+    >>> try:
+    ...     simulate(lambda t, y: y**2, [1.0], (0.0, 2.0))
+    ... except IntegrationError as err:
+    ...     print(err)
+    integration failed at t = 1: ...
+    """
 
 
 class UnknownStateError(KeyError, ValueError):
@@ -370,6 +386,26 @@ def simulate(
     IntegrationError
         If the solver fails (the message is the solver's reason), or the solution
         becomes non-finite.
+
+    Examples
+    --------
+    The oscillator ``x'' = -omega^2 x`` with ``omega = 2`` rad/s, state ``y = (x, x')``, from
+    ``x = 1`` at rest: ``x = cos(2 t)``, so a quarter period later ``x = 0``, ``x' = -2``:
+
+    >>> import numpy as np
+    >>> from mechanics import simulate
+    >>> def rhs(t, y):
+    ...     return np.array([y[1], -4.0 * y[0]])
+    >>> tr = simulate(rhs, [1.0, 0.0], (0.0, np.pi), t_eval=[0.0, np.pi / 4, np.pi / 2])
+    >>> np.allclose(tr.y, [[1.0, 0.0, -1.0], [0.0, -2.0, 0.0]], atol=1e-8)
+    True
+
+    The symplectic ``"gauss-legendre"`` method (fixed step 0.05 s) keeps the energy
+    ``x'^2/2 + 2 x^2 = 2`` over 5 periods to round-off:
+
+    >>> tr = simulate(rhs, [1.0, 0.0], (0.0, 5 * np.pi), method="gauss-legendre", step=0.05)
+    >>> bool(np.allclose(tr.y[1]**2 / 2 + 2 * tr.y[0]**2, 2.0, rtol=1e-12))
+    True
     """
     y0 = finite_array("y0", y0, ndim=1)
     t_span, t_eval = _check_span(t_span, t_eval)

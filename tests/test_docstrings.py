@@ -28,12 +28,9 @@ matplotlib.use("Agg")
 # exactly the names still incomplete, so the set can only shrink and never goes stale.
 PENDING = {
     # mechanics._compiled
-    "mechanics.integrate.gauss_legendre_tableau",  # missing ['Returns', 'Examples']
     # mechanics.constrained
     # mechanics.hamiltonian
     # mechanics.integrate
-    "mechanics.IntegrationError",  # missing ['Examples']
-    "mechanics.simulate",  # missing ['Examples']
     # mechanics.lagrangian
     "mechanics.LagrangianSystem",  # missing ['Examples']
     "mechanics.NumericLagrangianSystem",  # missing ['Raises', 'Examples']
