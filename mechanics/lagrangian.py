@@ -111,7 +111,30 @@ def euler_lagrange(L, coordinates, t) -> list:
     Returns
     -------
     list of sympy.Eq
-        ``Eq(d/dt(dL/dq_i') - dL/dq_i, 0)`` in the order of ``coordinates``.
+        ``Eq(d/dt(dL/dq_i') - dL/dq_i, 0)`` in the order of ``coordinates``, unsimplified.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a Symbol, a coordinate is not a function of ``t`` alone or appears twice,
+        or ``L`` is not a sympy expression or contains second time derivatives.
+
+    Notes
+    -----
+    This is the bare equation, for any ``L``; :class:`LagrangianSystem` also checks that the
+    Lagrangian is regular, solves for the accelerations and handles constraints and forces.
+
+    Examples
+    --------
+    The plane pendulum (mass ``m``, length ``l``, angle ``theta`` from the downward vertical):
+    ``L = m l^2 theta'^2/2 + m g l cos(theta)`` gives ``m l^2 theta'' + m g l sin(theta) = 0``.
+
+    >>> import sympy as sp
+    >>> from mechanics import euler_lagrange
+    >>> t, m, g, l = sp.symbols("t m g l", positive=True)
+    >>> theta = sp.Function("theta")(t)
+    >>> euler_lagrange(m * l**2 * theta.diff(t)**2 / 2 + m * g * l * sp.cos(theta), [theta], t)
+    [Eq(g*l*m*sin(theta(t)) + l**2*m*Derivative(theta(t), (t, 2)), 0)]
     """
     coords = _check_coordinates(coordinates, t)
     L = _check_lagrangian(L, coords, t, strict=False)
@@ -223,6 +246,29 @@ class LagrangianSystem:
     dissipated power is ``2 R``. ``h`` is conserved when ``L`` and the constraints do not
     depend explicitly on ``t`` and there is no dissipation and no force (Noether's theorem for
     time translations).
+
+    Examples
+    --------
+    The plane pendulum, ``theta`` from the downward vertical: its acceleration, its energy
+    function ``h = T + U`` and, numerically, the small-oscillation period ``2 pi sqrt(l/g)``
+    (after one period a 0.01 rad swing is back where it started) with the energy conserved:
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem
+    >>> t, m, g, l = sp.symbols("t m g l", positive=True)
+    >>> theta = sp.Function("theta")(t)
+    >>> pend = LagrangianSystem(m * l**2 * theta.diff(t)**2 / 2 + m * g * l * sp.cos(theta), [theta], t)
+    >>> pend.accelerations
+    {theta(t): -g*sin(theta(t))/l}
+    >>> pend.energy_function
+    -g*l*m*cos(theta(t)) + l**2*m*Derivative(theta(t), t)**2/2
+    >>> num = pend.to_numeric({"m": 1.0, "g": 9.81, "l": 1.0})
+    >>> tr = num.simulate([0.01, 0.0], (0.0, 2 * np.pi * np.sqrt(1.0 / 9.81)))
+    >>> bool(np.allclose(tr.y[:, -1], [0.01, 0.0], atol=1e-5))
+    True
+    >>> bool(np.allclose(num.energy(tr), num.energy(tr)[0], rtol=1e-8))
+    True
     """
 
     def __init__(self, L, coordinates, t, *, constraints=(), dissipation=0, forces=None):
@@ -914,17 +960,56 @@ class LagrangianSystem:
 class NumericLagrangianSystem:
     """Numeric form of a :class:`LagrangianSystem` with parameters substituted.
 
-    State vector ``y = (q_1, ..., q_n, qdot_1, ..., qdot_n)``.
+    State vector ``y = (q_1, ..., q_n, qdot_1, ..., qdot_n)``. Usually made by
+    :meth:`LagrangianSystem.to_numeric`.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The symbolic system.
+    parameter_values : mapping
+        Value of every parameter of the system (SI units), keyed by symbol or by name.
+    baumgarte : float, default ``DEFAULT_BAUMGARTE`` (10 1/s)
+        Rate of the constraint stabilisation, >= 0 (see :meth:`LagrangianSystem.to_numeric`).
+    _reference : {"plain", "numpy"}, default "plain"
+        Private: the arithmetic of the uncompiled path.
 
     Attributes
     ----------
     system : LagrangianSystem
+        The symbolic system.
     n : int
         Number of coordinates (the state has ``2 n`` entries).
     m : int
         Number of constraints.
     baumgarte : float
         Rate (1/s) of the constraint stabilisation (see :meth:`LagrangianSystem.to_numeric`).
+    parameter_values : dict
+        The parameter values, keyed by name.
+
+    Raises
+    ------
+    ValueError
+        If ``baumgarte`` is negative or not finite, a parameter has no value, a value is not
+        finite or a key is unknown, or the dissipation function is negative for these values.
+
+    Examples
+    --------
+    A bead of mass 2 kg on a vertical circle of radius 1 m, in Cartesian coordinates with the
+    constraint ``x^2 + y^2 - l^2 = 0``: at the bottom, moving at 3 m/s, the circle pushes up
+    with ``m g + m v^2 / l = 37.62`` N.
+
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem, NumericLagrangianSystem
+    >>> t, m, g, l = sp.symbols("t m g l", positive=True)
+    >>> x, y = sp.Function("x")(t), sp.Function("y")(t)
+    >>> bead = LagrangianSystem(m * (x.diff(t)**2 + y.diff(t)**2) / 2 - m * g * y, [x, y], t,
+    ...                         constraints=[x**2 + y**2 - l**2])
+    >>> num = NumericLagrangianSystem(bead, {"m": 2.0, "g": 9.81, "l": 1.0})
+    >>> num
+    NumericLagrangianSystem(n=2, constraints=1, parameters={'m': 2.0, 'g': 9.81, 'l': 1.0})
+    >>> num.constraint_forces(0.0, [0.0, -1.0, 3.0, 0.0]).round(6).tolist()
+    [0.0, 37.62]
     """
 
     def __init__(self, system: LagrangianSystem, parameter_values: Mapping, *,

@@ -32,9 +32,6 @@ PENDING = {
     # mechanics.hamiltonian
     # mechanics.integrate
     # mechanics.lagrangian
-    "mechanics.LagrangianSystem",  # missing ['Examples']
-    "mechanics.NumericLagrangianSystem",  # missing ['Raises', 'Examples']
-    "mechanics.euler_lagrange",  # missing ['Examples']
     # mechanics.oscillations
     # mechanics.pendulums
     "mechanics.DoublePendulum",  # missing ['Examples']
