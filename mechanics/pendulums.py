@@ -57,6 +57,26 @@ def spherical_pendulum_lagrangian() -> LagrangianSystem:
 
     ``L = m l^2 (theta'^2 + phi'^2 sin^2 theta) / 2 + m g l cos theta`` (report section 3.1.1), with
     coordinates ``theta(t), phi(t)`` and parameters ``m, l, g`` (sympy symbols of those names).
+
+    Returns
+    -------
+    LagrangianSystem
+        Coordinates ``theta(t)`` (polar angle from the downward vertical, rad) and ``phi(t)``
+        (azimuth about the upward ``z`` axis, rad), state ``y = (theta, phi, theta', phi')``;
+        parameters the positive symbols ``m`` (kg), ``l`` (m), ``g`` (m/s^2). The kinetic energy
+        is derived from the Cartesian position, not typed in. The same (cached) object on every
+        call.
+
+    Examples
+    --------
+    The azimuth is cyclic, so its momentum, the vertical angular momentum, is conserved:
+
+    >>> from mechanics import spherical_pendulum_lagrangian
+    >>> sph = spherical_pendulum_lagrangian()
+    >>> sph.coordinates
+    [theta(t), phi(t)]
+    >>> sph.conserved_momenta
+    {phi(t): l**2*m*sin(theta(t))**2*Derivative(phi(t), t)}
     """
     t = sp.Symbol("t", real=True)
     m, l, g = sp.symbols("m l g", positive=True)
@@ -76,6 +96,24 @@ def double_pendulum_lagrangian() -> LagrangianSystem:
     Coordinates ``theta1(t), theta2(t)`` (from the downward vertical), parameters
     ``m1, m2, l1, l2, g``; positions ``r1 = l1 (sin theta1, -cos theta1)``,
     ``r2 = r1 + l2 (sin theta2, -cos theta2)`` (report section 3.1.2).
+
+    Returns
+    -------
+    LagrangianSystem
+        Coordinates ``theta1(t), theta2(t)`` (rad, counter-clockwise from the downward
+        vertical), state ``y = (theta1, theta2, theta1', theta2')``; parameters the positive
+        symbols ``m1, m2`` (kg), ``l1, l2`` (m) and ``g`` (m/s^2). The same (cached) object on
+        every call.
+
+    Examples
+    --------
+    The mass matrix couples the arms through ``cos(theta1 - theta2)``:
+
+    >>> from mechanics import double_pendulum_lagrangian
+    >>> double_pendulum_lagrangian().mass_matrix
+    Matrix([
+    [                l1**2*m1 + l1**2*m2, l1*l2*m2*cos(theta1(t) - theta2(t))],
+    [l1*l2*m2*cos(theta1(t) - theta2(t)),                            l2**2*m2]])
     """
     t = sp.Symbol("t", real=True)
     m1, m2, l1, l2, g = sp.symbols("m1 m2 l1 l2 g", positive=True)
@@ -164,6 +202,22 @@ def double_pendulum_accelerations(theta1, theta2, omega1, omega2, *, m1=1.0, m2=
     -------
     (alpha1, alpha2) : tuple of ndarray
         ``theta1''`` and ``theta2''`` in rad/s^2.
+
+    Examples
+    --------
+    Released with both arms horizontal, the inner arm starts to fall at ``g / l1`` while the
+    outer one stays horizontal (both bobs fall together); for many states at once the closed
+    form agrees with the equations derived by the engine:
+
+    >>> import numpy as np
+    >>> from mechanics import DoublePendulum, double_pendulum_accelerations
+    >>> [round(float(a), 6) for a in double_pendulum_accelerations(np.pi / 2, np.pi / 2, 0.0, 0.0)]
+    [-9.81, 0.0]
+    >>> y = np.array([[0.1, 1.0, 2.0], [-0.3, 0.5, 3.0], [0.0, 1.0, -2.0], [0.4, 0.0, 1.0]])
+    >>> closed = np.stack(double_pendulum_accelerations(*y))
+    >>> engine = np.column_stack([DoublePendulum().numeric.accelerations(0.0, s) for s in y.T])
+    >>> bool(np.allclose(closed, engine, rtol=1e-12))
+    True
     """
     d = theta1 - theta2
     s, c = np.sin(d), np.cos(d)
@@ -198,6 +252,35 @@ class DoublePendulum:
 
     The equations come from :func:`double_pendulum_lagrangian`; ``rhs``, ``energy`` and
     ``simulate`` delegate to its :class:`~mechanics.NumericLagrangianSystem` (attribute ``numeric``).
+
+    Attributes
+    ----------
+    m1, m2, l1, l2, g : float
+        The validated parameters (kg, m, m/s^2).
+    numeric : NumericLagrangianSystem
+        The numeric system shared by all pendulums with these parameters.
+
+    Raises
+    ------
+    ValueError
+        If a mass or length is not positive or ``g`` is not finite.
+
+    Examples
+    --------
+    In the slow normal mode (``theta2 = sqrt(2) theta1`` for equal masses and lengths) a small
+    swing comes back after one period ``2 pi / sqrt((2 - sqrt(2)) g / l)``; a wild one keeps its
+    energy:
+
+    >>> import numpy as np
+    >>> from mechanics import DoublePendulum
+    >>> dp = DoublePendulum()
+    >>> T = 2 * np.pi / np.sqrt((2 - np.sqrt(2)) * 9.81)
+    >>> tr = dp.simulate([0.01, 0.01 * np.sqrt(2), 0.0, 0.0], (0.0, T))
+    >>> bool(np.allclose(tr.y[:, -1], [0.01, 0.01 * np.sqrt(2), 0.0, 0.0], atol=1e-5))
+    True
+    >>> tr = dp.simulate([2.0, 2.5, 0.0, 0.0], (0.0, 5.0))
+    >>> bool(np.allclose(dp.energy(tr), dp.energy(tr)[0], rtol=1e-8))
+    True
     """
 
     n_state = 4
@@ -376,6 +459,33 @@ class SphericalPendulum:
     singular at ``sin theta = 0``. :meth:`simulate` instead integrates the regular Cartesian form
     (:meth:`cartesian_rhs`, state ``s = (x, y, z, vx, vy, vz)``) and converts the result back; its
     trajectory's rows are named ``theta, phi, theta_dot, phi_dot``.
+
+    Attributes
+    ----------
+    l, g, m : float
+        The validated parameters (m, m/s^2, kg).
+    numeric : NumericLagrangianSystem
+        The ``(theta, phi)`` equations of :func:`spherical_pendulum_lagrangian` with these values.
+
+    Raises
+    ------
+    ValueError
+        If ``l`` or ``m`` is not positive or ``g`` is not finite.
+
+    Examples
+    --------
+    The conical pendulum: at ``theta = 60`` degrees with ``phi' = sqrt(g / (l cos theta))`` the bob
+    circles at constant height, with ``L_z`` and the energy conserved:
+
+    >>> import numpy as np
+    >>> from mechanics import SphericalPendulum
+    >>> sph = SphericalPendulum(l=1.0)
+    >>> tr = sph.simulate([np.pi / 3, 0.0, 0.0, np.sqrt(9.81 / np.cos(np.pi / 3))], (0.0, 5.0))
+    >>> bool(np.allclose(tr["theta"], np.pi / 3, atol=1e-9))
+    True
+    >>> Lz = sph.angular_momentum_z(tr.y)
+    >>> bool(np.allclose(Lz, Lz[0], rtol=1e-9)), bool(np.allclose(sph.energy(tr), sph.energy(tr)[0], rtol=1e-9))
+    (True, True)
     """
 
     n_state = 4
@@ -565,7 +675,26 @@ TAYLOR_BETA = TAYLOR_OMEGA0 / 4
 
 
 def wrap_angle(phi):
-    """Angles reduced to ``[-pi, pi)`` (vectorised)."""
+    """Angles reduced to ``[-pi, pi)`` (vectorised).
+
+    Parameters
+    ----------
+    phi : float or array_like
+        Angles in rad.
+
+    Returns
+    -------
+    ndarray
+        ``phi`` shifted by whole turns into ``[-pi, pi)``, of the shape of ``phi`` (a 0-d array for
+        a scalar); ``pi`` itself becomes ``-pi``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mechanics.pendulums import wrap_angle
+    >>> wrap_angle([np.pi, 3 * np.pi / 2, 7.0]).round(6)
+    array([-3.141593, -1.570796,  0.716815])
+    """
     return np.mod(np.asarray(phi, dtype=float) + np.pi, 2 * np.pi) - np.pi
 
 
@@ -612,6 +741,18 @@ def driven_damped_pendulum_lagrangian() -> LagrangianSystem:
     ``m, l, g, beta, gamma, omega`` (positive sympy symbols of those names). Divided by ``m l^2``
     its equation is the one :class:`DrivenDampedPendulum` integrates, with ``omega0^2 = g / l``
     (checked in the tests).
+
+    Returns
+    -------
+    LagrangianSystem
+        Coordinate ``phi(t)`` (rad), state ``y = (phi, phi')``, with ``dissipation`` and
+        ``forces`` set; the same (cached) object on every call.
+
+    Examples
+    --------
+    >>> from mechanics import driven_damped_pendulum_lagrangian
+    >>> driven_damped_pendulum_lagrangian().equations
+    [Eq(2*beta*l**2*m*Derivative(phi(t), t) - g*gamma*l*m*cos(omega*t) + g*l*m*sin(phi(t)) + l**2*m*Derivative(phi(t), (t, 2)), 0)]
     """
     t = sp.Symbol("t", real=True)
     m, l, g, beta, gamma, omega = sp.symbols("m l g beta gamma omega", positive=True)
@@ -651,6 +792,31 @@ class DrivenDampedPendulum:
     initial state belongs to (:meth:`stroboscopic` starts at ``t = 0``). The defaults are the
     parameters of Taylor, *Classical Mechanics*, chapter 12, where the period-doubling cascade
     lies between ``gamma = 1.06`` and ``1.083``.
+
+    Attributes
+    ----------
+    omega0, beta, gamma, omega : float
+        The validated parameters (rad/s, 1/s, dimensionless, rad/s).
+
+    Raises
+    ------
+    ValueError
+        If ``omega0`` or ``omega`` is not positive, ``beta`` is negative or a value is not finite.
+
+    Examples
+    --------
+    A weak drive: after the transient the pendulum swings with the amplitude of the linear
+    theory, :meth:`linear_response`:
+
+    >>> import numpy as np
+    >>> from mechanics import DrivenDampedPendulum
+    >>> weak = DrivenDampedPendulum(gamma=0.01)
+    >>> A, delta = weak.linear_response()
+    >>> round(A, 4)
+    0.0154
+    >>> tr = weak.simulate([0.0, 0.0], (0.0, 20.0), t_eval=np.linspace(19.0, 20.0, 201))
+    >>> bool(np.isclose(np.abs(tr["phi"]).max(), A, rtol=1e-3))
+    True
     """
 
     n_state = 2
@@ -832,6 +998,24 @@ def bifurcation_diagram(gammas, y0=(0.0, 0.0), n_transient=300, n_samples=100, *
         :func:`wrap_angle`).
     exponents : ndarray, shape (n,)
         Only with ``lyapunov=True``.
+
+    Raises
+    ------
+    ValueError
+        If ``gammas`` or ``y0`` is not finite or has the wrong shape, ``omega0`` or ``omega`` is
+        not positive, ``beta`` is negative, or a count is not an integer in its range.
+
+    Examples
+    --------
+    Taylor's cascade from ``y0 = (-pi/2, 0)``: period 1, 2 and 4 at three drive strengths:
+
+    >>> import numpy as np
+    >>> from mechanics import bifurcation_diagram, stroboscopic_period
+    >>> S = bifurcation_diagram([1.06, 1.078, 1.081], y0=(-np.pi / 2, 0.0), n_transient=150, n_samples=8)
+    >>> S.shape
+    (3, 2, 8)
+    >>> [stroboscopic_period(s) for s in S]
+    [1, 2, 4]
     """
     gammas = finite_array("gammas", gammas, ndim=1)
     omega0, beta, _, omega = _driven_validate(omega0, beta, 0.0, omega)
@@ -871,6 +1055,25 @@ def stroboscopic_period(samples, *, tol=1e-5, max_period=None, angle=True) -> in
     int
         The period ``p >= 1``, or 0 (no period up to ``max_period``: chaotic, quasi-periodic, or
         not yet converged).
+
+    Raises
+    ------
+    ValueError
+        If ``samples`` is not finite or not of shape ``(2, N)`` with ``N >= 2``, ``tol`` is not
+        positive, or ``max_period`` is not an integer >= 1.
+
+    Examples
+    --------
+    A period-2 orbit, and one that rolls over by a whole turn each period (periodic only modulo
+    ``2 pi``):
+
+    >>> import numpy as np
+    >>> from mechanics import stroboscopic_period
+    >>> stroboscopic_period([[0.1, -0.4] * 4, [17.9, 19.0] * 4])
+    2
+    >>> rolling = [2 * np.pi * np.arange(6), np.full(6, 6.0)]
+    >>> stroboscopic_period(rolling), stroboscopic_period(rolling, angle=False)
+    (1, 0)
     """
     s = finite_array("samples", samples)
     if s.ndim != 2 or s.shape[0] != 2 or s.shape[1] < 2:
@@ -917,6 +1120,21 @@ def doubling_threshold(period, gamma_lo, gamma_hi, y0=(-np.pi / 2, 0.0), *, n_tr
     -------
     (lo, hi) : tuple of float
         The final bracket.
+
+    Raises
+    ------
+    ValueError
+        If ``gamma_lo >= gamma_hi``, the measured periods at the ends are not ``period`` and
+        ``2 period``, a grid point shows another period (no clean doubling in the bracket), or
+        an argument is out of range (as in :func:`bifurcation_diagram`).
+
+    Examples
+    --------
+    One coarse round on Taylor's first doubling, which lies at ``gamma = 1.0663``:
+
+    >>> from mechanics import doubling_threshold
+    >>> doubling_threshold(1, 1.06, 1.075, n_transient=200, n_samples=16, tol=1e-4, points=2, rounds=1)
+    (1.065, 1.07)
     """
     period = _count("period", period, 1)
     lo, hi = _finite("gamma_lo", gamma_lo), _finite("gamma_hi", gamma_hi)
@@ -987,6 +1205,31 @@ class FoucaultPendulum:
     oscillator of frequency ``sqrt(omega0^2 + Omega_z^2)``: the swing plane turns clockwise seen from
     above at exactly ``Omega_z`` (:attr:`precession_rate`), counter-clockwise in the southern
     hemisphere.
+
+    Attributes
+    ----------
+    l, g, latitude, Omega : float
+        The validated parameters (m, m/s^2, rad, rad/s).
+
+    Raises
+    ------
+    ValueError
+        If ``l`` or ``g`` is not positive, ``latitude`` is outside ``[-pi/2, pi/2]`` or ``Omega``
+        is not finite.
+
+    Examples
+    --------
+    In Paris the swing plane turns once in 31.8 hours; on a planet spinning at 0.1 rad/s, at
+    its north pole, the precession measured over 20 s is the predicted 0.1 rad/s:
+
+    >>> import numpy as np
+    >>> from mechanics import FoucaultPendulum
+    >>> round(FoucaultPendulum().precession_period / 3600, 1)
+    31.8
+    >>> fast = FoucaultPendulum(l=1.0, latitude=np.pi / 2, Omega=0.1)
+    >>> tr = fast.simulate([0.01, 0.0, 0.0, 0.0], (0.0, 20.0), max_step=0.05)
+    >>> round(fast.measured_precession_rate(tr), 2)
+    0.1
     """
 
     n_state = 4

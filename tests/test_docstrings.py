@@ -34,18 +34,6 @@ PENDING = {
     # mechanics.lagrangian
     # mechanics.oscillations
     # mechanics.pendulums
-    "mechanics.DoublePendulum",  # missing ['Examples']
-    "mechanics.DrivenDampedPendulum",  # missing ['Examples']
-    "mechanics.FoucaultPendulum",  # missing ['Examples']
-    "mechanics.SphericalPendulum",  # missing ['Examples']
-    "mechanics.bifurcation_diagram",  # missing ['Raises', 'Examples']
-    "mechanics.double_pendulum_accelerations",  # missing ['Examples']
-    "mechanics.double_pendulum_lagrangian",  # missing ['Returns', 'Examples']
-    "mechanics.doubling_threshold",  # missing ['Raises', 'Examples']
-    "mechanics.driven_damped_pendulum_lagrangian",  # missing ['Returns', 'Examples']
-    "mechanics.pendulums.wrap_angle",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics.spherical_pendulum_lagrangian",  # missing ['Returns', 'Examples']
-    "mechanics.stroboscopic_period",  # missing ['Raises', 'Examples']
     # mechanics.rigid_body
     "mechanics.FreeRigidBody",  # missing ['Examples']
     # mechanics.small_oscillations
