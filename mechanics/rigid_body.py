@@ -188,6 +188,36 @@ class FreeRigidBody:
     ----------
     I1, I2, I3 : float
         Principal moments of inertia in kg m^2 (positive, obeying the triangle inequalities).
+
+    Attributes
+    ----------
+    I1, I2, I3 : float
+        The validated principal moments (kg m^2).
+    moments : ndarray, shape (3,)
+        ``(I1, I2, I3)``.
+
+    Raises
+    ------
+    ValueError
+        If a moment is not positive and finite or the moments violate a triangle inequality
+        (``I1 + I2 >= I3`` and its permutations).
+
+    Examples
+    --------
+    The tennis-racket flip: spun about the intermediate axis with a small wobble, the body turns
+    over in half the period of :meth:`period` (``omega2`` changes sign), while the energy and the
+    angular momentum in space stay constant:
+
+    >>> import numpy as np
+    >>> from mechanics import FreeRigidBody
+    >>> body = FreeRigidBody(1.0, 2.0, 3.0)
+    >>> half = body.period([0.01, 1.0, 0.0]) / 2
+    >>> tr = body.simulate([0.01, 1.0, 0.0], (0.0, half), t_eval=np.linspace(0.0, half, 101))
+    >>> [round(float(w), 6) for w in tr["omega2"][[0, -1]]]
+    [1.0, -1.0]
+    >>> L = body.angular_momentum_space(tr)
+    >>> bool(np.allclose(L, L[:, :1], atol=1e-9)), bool(np.allclose(body.energy(tr), 1.00005, rtol=1e-9))
+    (True, True)
     """
 
     #: Names of the rows of the state ``y = (omega, quaternion)``.

@@ -74,6 +74,18 @@ def free_symmetric_top_rates(I1, I3, omega3, theta):
     ValueError
         For non-positive moments, non-finite ``omega3``, ``theta`` outside ``[0, pi]`` or a sign of
         ``omega3`` inconsistent with ``theta`` (``L`` would point along ``-e~3``).
+
+    Examples
+    --------
+    Feynman's plate (a thin disc, ``I3 = 2 I1``): for a small tilt the wobble is twice as fast as
+    the spin, and in the opposite sense:
+
+    >>> from mechanics import free_symmetric_top_rates
+    >>> phi_dot, psi_dot = free_symmetric_top_rates(1.0, 2.0, 1.0, 0.1)
+    >>> round(phi_dot, 6), psi_dot
+    (2.010042, -1.0)
+    >>> free_symmetric_top_rates(1.0, 2.0, 1.0, [0.0, 0.5])[0].round(4)
+    array([2.   , 2.279])
     """
     I1 = positive("I1", I1)
     I3 = positive("I3", I3)
@@ -120,6 +132,26 @@ def free_top_initial_state(I1, I3, omega3, theta):
     -------
     (omega0, R0) : ndarray (3,), ndarray (3, 3)
         For :meth:`mechanics.rigid_body.FreeRigidBody.simulate` (``omega0``, ``orientation0=R0``).
+
+    Raises
+    ------
+    ValueError
+        If a moment is not positive, ``omega3`` is zero or not finite, ``theta`` is outside
+        ``[0, pi]`` or equal to ``pi/2``, or the sign of ``omega3`` differs from that of
+        ``cos(theta)``.
+
+    Examples
+    --------
+    For the plate ``I1 = I2 = 1``, ``I3 = 2`` tilted by 0.1 rad the angular momentum
+    ``R0^T (I omega0)`` points straight up, with size ``I3 omega3 / cos(theta)``:
+
+    >>> import numpy as np
+    >>> from mechanics.tops import free_top_initial_state
+    >>> omega0, R0 = free_top_initial_state(1.0, 2.0, 1.0, 0.1)
+    >>> omega0.round(6)
+    array([0.      , 0.200669, 1.      ])
+    >>> (R0.T @ (np.array([1.0, 1.0, 2.0]) * omega0)).round(6) + 0.0
+    array([0.      , 0.      , 2.010042])
     """
     from .rigid_body import euler_matrix
 
@@ -150,6 +182,30 @@ def measure_free_top_rates(rotations, t):
     dict
         ``phi_dot``, ``psi_dot`` (least-squares slopes of the unwrapped angles, rad/s),
         ``theta_mean``, ``theta_spread`` (max - min of ``theta``, rad).
+
+    Raises
+    ------
+    ValueError
+        If ``t`` is not a finite 1-D array (and as :func:`mechanics.rigid_body.euler_angles` for
+        matrices that are not rotations).
+
+    Examples
+    --------
+    A simulated plate measured against the closed form of :func:`free_symmetric_top_rates`:
+
+    >>> import numpy as np
+    >>> from mechanics import FreeRigidBody, free_symmetric_top_rates
+    >>> from mechanics.tops import free_top_initial_state, measure_free_top_rates
+    >>> plate = FreeRigidBody(1.0, 1.0, 2.0)
+    >>> omega0, R0 = free_top_initial_state(1.0, 2.0, 1.0, 0.1)
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> tr = plate.simulate(omega0, (0.0, 10.0), t_eval=t, orientation0=R0)
+    >>> rates = measure_free_top_rates(plate.rotation_matrices(tr), t)
+    >>> bool(np.allclose([rates["phi_dot"], rates["psi_dot"]], free_symmetric_top_rates(1.0, 2.0, 1.0, 0.1),
+    ...                  rtol=1e-8))
+    True
+    >>> round(rates["theta_mean"], 8), rates["theta_spread"] < 1e-10
+    (0.1, True)
     """
     from .rigid_body import euler_angles
 
@@ -202,6 +258,19 @@ def toss(body, omega0, t_end=4.0, n=4001, orientation0=None):
     ValueError
         If ``t_end`` is not positive, ``n < 10``, ``omega0`` is zero or not finite, or the run is
         shorter than one turn of ``psi`` (no medallion rate can be measured).
+
+    Examples
+    --------
+    Feynman's plate tossed with a slight wobble: the wobble is about twice the spin rate, and
+    the medallion turns at about ``omega3``:
+
+    >>> from mechanics import FreeRigidBody
+    >>> from mechanics.tops import toss
+    >>> r = toss(FreeRigidBody(1.0, 1.0, 2.0), [0.0, 0.1, 1.0], t_end=10.0, n=2001)
+    >>> round(r["phi_dot"], 4), round(r["psi_dot"], 4), round(r["medallion"], 4)
+    (2.0025, -1.0, 1.0025)
+    >>> round(r["phi_dot"] / r["psi_dot"], 3)
+    -2.002
     """
     from .rigid_body import euler_angles
 
@@ -255,8 +324,26 @@ def heavy_top_lagrangian(chart: str = "euler"):
     Returns
     -------
     (LagrangianSystem, dict)
-        The system (coordinates ``theta, phi, psi`` functions of ``t``) and the sympy symbols
+        The system (coordinates ``theta, phi, psi`` functions of ``t``, state
+        ``y = (theta, phi, psi, theta', phi', psi')``) and the sympy symbols
         ``{"t", "I1", "I3", "M", "g", "l", "theta", "phi", "psi"}``.
+
+    Raises
+    ------
+    ValueError
+        If ``chart`` is neither ``"euler"`` nor ``"rotated"``.
+
+    Examples
+    --------
+    In the Euler chart ``phi`` and ``psi`` are cyclic; ``p_psi = I3 omega3``:
+
+    >>> import sympy as sp
+    >>> from mechanics.tops import heavy_top_lagrangian
+    >>> top, s = heavy_top_lagrangian()
+    >>> top.cyclic_coordinates
+    [phi(t), psi(t)]
+    >>> sp.factor(top.conserved_momenta[s["psi"]])
+    I3*(cos(theta(t))*Derivative(phi(t), t) + Derivative(psi(t), t))
     """
     t = sp.Symbol("t", real=True)
     I1, I3, M, g, l = sp.symbols("I1 I3 M g l", positive=True)
@@ -384,10 +471,38 @@ class HeavySymmetricTop:
     with ``to_numeric``. They are singular at ``theta = 0, pi``; :meth:`simulate` switches to a
     rotated Euler chart near the vertical (see there).
 
+    Attributes
+    ----------
+    I1, I3, M, l, g : float
+        The validated parameters (kg m^2, kg, m, m/s^2).
+    parameters : dict
+        ``{"I1", "I3", "M", "g", "l"}`` with their values.
+    system : LagrangianSystem
+        The Euler-chart system of :func:`heavy_top_lagrangian`.
+    numeric : NumericLagrangianSystem
+        Its numeric form with these values.
+
     Raises
     ------
     ValueError
         If a moment, the mass, the length or ``g`` is not positive.
+
+    Examples
+    --------
+    A toy top released at 60 degrees with spin 50 turns/s and no precession: it nutates
+    between the turning points of :meth:`turning_points`, keeping its energy:
+
+    >>> import numpy as np
+    >>> from mechanics import HeavySymmetricTop
+    >>> top = HeavySymmetricTop(I1=2.33e-3, I3=1.25e-4, M=0.1, l=0.15)
+    >>> lo, hi = top.turning_points(np.pi / 3, 0.0, 100 * np.pi)
+    >>> round(lo, 6), round(hi, 6)
+    (1.047198, 1.513991)
+    >>> tr = top.simulate([np.pi / 3, 0.0, 0.0, 0.0, 0.0, 100 * np.pi], (0.0, 0.5))
+    >>> bool(np.isclose(tr["theta"].max(), hi, atol=1e-3)), bool(tr["theta"].min() >= lo - 1e-9)
+    (True, True)
+    >>> bool(np.allclose(top.energy(tr), top.energy(tr)[0], rtol=1e-9))
+    True
     """
 
     def __init__(self, I1, I3, M, l, g=9.81):
@@ -745,6 +860,19 @@ def simulated_period(top, y0, t_end, n=20001):
     ValueError
         If ``t_end`` is not positive, ``n < 10``, or fewer than two maxima of ``theta`` occur (run too
         short, or no nutation: steady precession or a sleeping top).
+
+    Examples
+    --------
+    The measured period agrees with the elliptic-integral one of
+    :meth:`HeavySymmetricTop.nutation_period`:
+
+    >>> import numpy as np
+    >>> from mechanics import HeavySymmetricTop
+    >>> from mechanics.tops import simulated_period
+    >>> top = HeavySymmetricTop(I1=2.33e-3, I3=1.25e-4, M=0.1, l=0.15)
+    >>> T = simulated_period(top, [np.pi / 3, 0.0, 0.0, 0.0, 0.0, 100 * np.pi], 1.0, n=2001)
+    >>> round(T, 6), bool(np.isclose(T, top.nutation_period(np.pi / 3, 0.0, 100 * np.pi), rtol=1e-6))
+    (0.405152, True)
     """
     t_end = positive("t_end", t_end)
     if int(n) != n or n < 10:

@@ -35,16 +35,8 @@ PENDING = {
     # mechanics.oscillations
     # mechanics.pendulums
     # mechanics.rigid_body
-    "mechanics.FreeRigidBody",  # missing ['Examples']
     # mechanics.small_oscillations
     # mechanics.tops
-    "mechanics.HeavySymmetricTop",  # missing ['Examples']
-    "mechanics.free_symmetric_top_rates",  # missing ['Examples']
-    "mechanics.tops.free_top_initial_state",  # missing ['Raises', 'Examples']
-    "mechanics.tops.heavy_top_lagrangian",  # missing ['Raises', 'Examples']
-    "mechanics.tops.measure_free_top_rates",  # missing ['Examples']
-    "mechanics.tops.simulated_period",  # missing ['Examples']
-    "mechanics.tops.toss",  # missing ['Examples']
 }
 
 SECTION = re.compile(r"^(Parameters|Returns|Yields|Raises|Examples|Attributes)\n-{3,}\s*$", re.M)
