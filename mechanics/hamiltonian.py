@@ -138,7 +138,7 @@ class HamiltonianSystem:
     >>> osc.equations
     [Eq(Derivative(q(t), t), p(t)), Eq(Derivative(p(t), t), -k*q(t))]
     >>> num = osc.to_numeric({k: 4.0})
-    >>> tr = num.simulate([1.0, 0.0], (0.0, np.pi), method="gauss-legendre", rtol=1e-10)
+    >>> tr = num.simulate([1.0, 0.0], (0.0, np.pi), method="gauss-legendre")
     >>> np.allclose(tr.y[:, -1], [1.0, 0.0], atol=1e-6), np.allclose(num.energy(tr), 2.0, rtol=1e-8)
     (True, True)
     """

@@ -23,21 +23,10 @@ from test_api_reference import entries, lookup
 
 matplotlib.use("Agg")
 
-# Docstrings of the modules other helpers of issue 17 are editing at the same time; the lead's
-# final docstring pass completes them and empties this set. The test below asserts that these are
-# exactly the names still incomplete, so the set can only shrink and never goes stale.
-PENDING = {
-    # mechanics._compiled
-    # mechanics.constrained
-    # mechanics.hamiltonian
-    # mechanics.integrate
-    # mechanics.lagrangian
-    # mechanics.oscillations
-    # mechanics.pendulums
-    # mechanics.rigid_body
-    # mechanics.small_oscillations
-    # mechanics.tops
-}
+# Names whose docstrings are still incomplete (missing sections). The final docstring pass of
+# issue 17 completed them all; the test below asserts that these are exactly the names still
+# incomplete, so the set can only shrink and never goes stale, and a new incomplete name fails.
+PENDING: set[str] = set()
 
 SECTION = re.compile(r"^(Parameters|Returns|Yields|Raises|Examples|Attributes)\n-{3,}\s*$", re.M)
 
