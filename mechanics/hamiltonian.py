@@ -676,8 +676,8 @@ def polygon_area(q, p) -> float:
 
     Examples
     --------
-    The unit square, counter-clockwise and clockwise; a circle of radius 1 sampled at 400
-    points falls short of ``pi`` by the chords' ``pi^3 / (6 N^2)``:
+    The unit square, counter-clockwise and clockwise; the regular 400-gon inscribed in the unit
+    circle falls short of ``pi`` by about ``2 pi^3 / (3 N^2) = 1.3e-4``:
 
     >>> import numpy as np
     >>> from mechanics.hamiltonian import polygon_area
