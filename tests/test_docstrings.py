@@ -23,53 +23,10 @@ from test_api_reference import entries, lookup
 
 matplotlib.use("Agg")
 
-# Docstrings of the modules other helpers of issue 17 are editing at the same time; the lead's
-# final docstring pass completes them and empties this set. The test below asserts that these are
-# exactly the names still incomplete, so the set can only shrink and never goes stale.
-PENDING = {
-    # mechanics._compiled
-    "mechanics.integrate.gauss_legendre_tableau",  # missing ['Returns', 'Examples']
-    # mechanics.constrained
-    # mechanics.hamiltonian
-    "mechanics.HamiltonianSystem",  # missing ['Examples']
-    "mechanics.NumericHamiltonianSystem",  # missing ['Parameters', 'Examples']
-    "mechanics.hamiltonian.pendulum_period",  # missing ['Parameters', 'Returns', 'Raises', 'Examples']
-    "mechanics.hamiltonian.polygon_area",  # missing ['Parameters', 'Returns', 'Raises', 'Examples']
-    "mechanics.legendre_transform",  # missing ['Examples']
-    "mechanics.poisson_bracket",  # missing ['Raises', 'Examples']
-    # mechanics.integrate
-    "mechanics.IntegrationError",  # missing ['Examples']
-    "mechanics.simulate",  # missing ['Examples']
-    # mechanics.lagrangian
-    "mechanics.LagrangianSystem",  # missing ['Examples']
-    "mechanics.NumericLagrangianSystem",  # missing ['Raises', 'Examples']
-    "mechanics.euler_lagrange",  # missing ['Examples']
-    # mechanics.oscillations
-    # mechanics.pendulums
-    "mechanics.DoublePendulum",  # missing ['Examples']
-    "mechanics.DrivenDampedPendulum",  # missing ['Examples']
-    "mechanics.FoucaultPendulum",  # missing ['Examples']
-    "mechanics.SphericalPendulum",  # missing ['Examples']
-    "mechanics.bifurcation_diagram",  # missing ['Raises', 'Examples']
-    "mechanics.double_pendulum_accelerations",  # missing ['Examples']
-    "mechanics.double_pendulum_lagrangian",  # missing ['Returns', 'Examples']
-    "mechanics.doubling_threshold",  # missing ['Raises', 'Examples']
-    "mechanics.driven_damped_pendulum_lagrangian",  # missing ['Returns', 'Examples']
-    "mechanics.pendulums.wrap_angle",  # missing ['Parameters', 'Returns', 'Examples']
-    "mechanics.spherical_pendulum_lagrangian",  # missing ['Returns', 'Examples']
-    "mechanics.stroboscopic_period",  # missing ['Raises', 'Examples']
-    # mechanics.rigid_body
-    "mechanics.FreeRigidBody",  # missing ['Examples']
-    # mechanics.small_oscillations
-    # mechanics.tops
-    "mechanics.HeavySymmetricTop",  # missing ['Examples']
-    "mechanics.free_symmetric_top_rates",  # missing ['Examples']
-    "mechanics.tops.free_top_initial_state",  # missing ['Raises', 'Examples']
-    "mechanics.tops.heavy_top_lagrangian",  # missing ['Raises', 'Examples']
-    "mechanics.tops.measure_free_top_rates",  # missing ['Examples']
-    "mechanics.tops.simulated_period",  # missing ['Examples']
-    "mechanics.tops.toss",  # missing ['Examples']
-}
+# Names whose docstrings are still incomplete (missing sections). The final docstring pass of
+# issue 17 completed them all; the test below asserts that these are exactly the names still
+# incomplete, so the set can only shrink and never goes stale, and a new incomplete name fails.
+PENDING: set[str] = set()
 
 SECTION = re.compile(r"^(Parameters|Returns|Yields|Raises|Examples|Attributes)\n-{3,}\s*$", re.M)
 
