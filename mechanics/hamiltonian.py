@@ -672,7 +672,8 @@ def polygon_area(q, p) -> float:
     Raises
     ------
     ValueError
-        If ``q`` and ``p`` are not 1-D arrays of the same length with at least 3 entries.
+        If ``q`` and ``p`` are not 1-D arrays of the same length with at least 3 entries, or
+        a vertex is not finite.
 
     Examples
     --------
@@ -691,6 +692,8 @@ def polygon_area(q, p) -> float:
     p = np.asarray(p, dtype=float)
     if q.shape != p.shape or q.ndim != 1 or q.size < 3:
         raise ValueError(f"q and p must be 1-D arrays of the same length >= 3, got shapes {q.shape}, {p.shape}")
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(p))):
+        raise ValueError("q and p must be finite (a vertex is NaN or infinite)")
     return float(0.5 * (np.dot(q, np.roll(p, -1)) - np.dot(p, np.roll(q, -1))))
 
 

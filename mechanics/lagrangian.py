@@ -1338,6 +1338,11 @@ class NumericLagrangianSystem:
         For Cartesian coordinates these are the Cartesian components of the constraint force
         (for the pendulum, the rod's pull on the bob). After the release of a one-sided
         constraint (:meth:`simulate`) its force is 0.
+
+        The force ``lambda_k grad g_k`` does not depend on how a constraint is written, but the
+        multiplier does: writing ``g = (x^2 + y^2 - l^2)/2`` instead of ``x^2 + y^2 - l^2`` doubles
+        ``lambda``, and ``l - sqrt(x^2 + y^2)`` flips its sign. Read forces from this method (or
+        from ``lambda |grad g|``), not from ``lambda`` alone.
         """
         t, Y, single = self._columns(trajectory, y)
         lam = self.multiplier_values(trajectory) if y is None else self.multiplier_values(t, Y)
@@ -1402,7 +1407,11 @@ class NumericLagrangianSystem:
         :meth:`consistent_state`); the motion is integrated as an ODE in all ``n`` coordinates
         with the multipliers solved for at every step (constraints differentiated twice, with
         Baumgarte stabilisation), which keeps the constraint residual at the round-off level
-        over long runs.
+        over long runs. The samples are then projected back onto ``g = 0``, ``g' = 0`` (the
+        interpolation between the integrator's steps moves them off by its error), and
+        ``Trajectory.info["projected"]`` is ``True``; ``info["compiled"]`` says whether the compiled
+        integrator ran. The rows of the trajectory are named after the coordinates
+        (``traj["x"]``, ``traj["x_dot"]``, ``traj.q``, ``traj.qdot``).
 
         One-sided constraints ``g_k >= 0`` (:attr:`LagrangianSystem.unilateral`): one that ``y0``
         touches (``g_k = 0``, ``g_k' = 0``) holds as long as its multiplier pushes,
