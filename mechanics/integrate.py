@@ -679,7 +679,7 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "_compiled.CompiledRHS":
 
     Returns
     -------
-    CompiledRHS
+    callable
         ``rhs(t, Y)`` for ``Y = (y_1, ..., y_copies)`` (length ``copies * n``), each ``y_c``
         evolving on its own (e.g. a reference orbit and a nearby one, for Lyapunov exponents
         and separations, or a cloud of initial conditions). If ``rhs`` carries compiled code
