@@ -82,7 +82,7 @@ FOLDED = {"hide-input", "remove-input", "hide-cell", "remove-cell"}
 
 
 # a number written in the text: a decimal, a power of ten or a count, not an index, exponent or factor of a symbol
-NUMBER = re.compile(r"(?<![\w\\{^_.])\d+(\.\d+)?(?![\w}^_]|\\(pi|sqrt|frac|sin|cos|tan|ln|Omega|omega))")
+NUMBER = re.compile(r"(?<![\w\\{^_.])(10\^\{?-?\d+|\d+(\.\d+)?(?![\w}^_]|\\(pi|sqrt|frac|sin|cos|tan|ln|Omega|omega)))")
 
 
 @pytest.mark.parametrize("name", CHAPTERS)
