@@ -21,6 +21,7 @@ from test_book_structure import toc_notebooks
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CHECK = "# NBVAL_CHECK_OUTPUT"
+FOLDED = {"hide-input", "remove-input", "hide-cell", "remove-cell"}
 SOLUTION = re.compile(r"^(`{3,})\{solution\}\s*(\S+)[^\n]*\n(.*?)^\1[ \t]*$", re.M | re.S)
 EXERCISE = re.compile(r"^(`{3,})\{exercise\}([^\n]*)\n:label:\s*(\S+)", re.M)
 PYTHON = re.compile(r"^```python[ \t]*\n(.*?)^```[ \t]*$", re.M | re.S)
@@ -77,8 +78,6 @@ def test_every_solution_block_runs_in_a_checked_cell(name):
                 problems.append(f"{label}: cell {j} shows the solution's code a second time (fold it)")
     assert not problems, f"{name}:\n" + "\n".join(problems)
 
-
-FOLDED = {"hide-input", "remove-input", "hide-cell", "remove-cell"}
 
 
 # a number written in the text: a decimal, a power of ten or a count, not an index, exponent or factor of a symbol
