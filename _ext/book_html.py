@@ -508,17 +508,30 @@ def prune_mathjax(outdir: pathlib.Path, keep: str) -> int:
 #: (about 3 MB) would only load if a reader switched MathJax's speech language.
 SRE_LOCALES = ("base", "en", "nemeth")
 
+#: MathJax files no reader's browser loads with the book's ``tex-chtml.js`` (about 1.4 MB): the
+#: Node.js entry point and DOM adaptor (server-side rendering), the loader that fetches "the
+#: latest" MathJax from a CDN, and the input processors other than the TeX one the bundle already
+#: contains (AsciiMath, MathML, the separate TeX components); the TeX extensions that the bundle
+#: autoloads (``input/tex/extensions``) stay, and so do both output renderers.
+MATHJAX_UNLOADED = ("node-main.js", "adaptors", "latest.js", "input/asciimath.js", "input/tex-full.js",
+                    "input/tex-base.js", "input/tex.js", "input/mml.js", "input/mml")
+
 
 def prune_static(outdir: pathlib.Path) -> int:
     """Delete what no reader's browser loads from ``_static``; return bytes freed.
 
     * source maps (``*.map``, about 3.5 MB): a browser asks for them only with its developer tools open;
-    * MathJax's speech-rule locales other than :data:`SRE_LOCALES`.
+    * MathJax's speech-rule locales other than :data:`SRE_LOCALES`;
+    * the MathJax files of :data:`MATHJAX_UNLOADED` (in every ``mathjax`` folder that has ``tex-chtml.js``).
     """
     static = outdir / "_static"
     doomed = list(static.rglob("*.map"))
     for folder in static.rglob("mathmaps"):
         doomed += [f for f in folder.glob("*.json") if f.stem not in SRE_LOCALES]
+    for bundle in static.rglob("tex-chtml.js"):
+        for name in MATHJAX_UNLOADED:
+            target = bundle.parent / name
+            doomed += sorted(p for p in target.rglob("*") if p.is_file()) if target.is_dir() else [target]
     freed = 0
     for f in doomed:
         if f.is_file():

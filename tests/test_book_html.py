@@ -188,3 +188,18 @@ def test_prune_static_drops_source_maps_and_foreign_speech_locales(tmp_path):
     assert freed == 7 + 3 * 2
     assert sorted(p.stem for p in maps.iterdir()) == ["base", "en", "nemeth"]
     assert sorted(p.name for p in (static / "scripts").iterdir()) == ["app.js"]
+
+
+def test_prune_static_drops_the_mathjax_files_the_chtml_bundle_never_loads(tmp_path):
+    mj = tmp_path / "_static" / "mathjax"
+    for rel in ("tex-chtml.js", "node-main.js", "latest.js", "adaptors/liteDOM.js", "input/asciimath.js",
+                "input/tex-full.js", "input/tex-base.js", "input/tex.js", "input/mml.js",
+                "input/mml/entities.js", "input/mml/extensions/mml3.js", "input/tex/extensions/mathtools.js",
+                "output/chtml.js", "output/svg.js", "a11y/sre.js", "ui/menu.js"):
+        (mj / rel).parent.mkdir(parents=True, exist_ok=True)
+        (mj / rel).write_text("x")
+    freed = book_html.prune_static(tmp_path)
+    left = sorted(p.relative_to(mj).as_posix() for p in mj.rglob("*") if p.is_file())
+    assert left == ["a11y/sre.js", "input/tex/extensions/mathtools.js", "output/chtml.js", "output/svg.js",
+                    "tex-chtml.js", "ui/menu.js"]
+    assert freed == 10
