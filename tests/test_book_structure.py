@@ -1,5 +1,6 @@
 """The book's table of contents and the notebook regression cover the same notebooks."""
 
+import os
 import pathlib
 import subprocess
 import sys
@@ -48,9 +49,10 @@ def test_every_notebook_is_in_the_toc():
 
 
 def test_nbval_collects_every_toc_notebook():
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_ADDOPTS"}   # CI's "-n 2" needs xdist
     out = subprocess.run(
         [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:xdist", "book"],
-        cwd=ROOT, capture_output=True, text=True, timeout=300)
+        cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
     collected = {line.split("::")[0] for line in out.stdout.splitlines() if "::" in line}
     collected = {pathlib.PurePosixPath(c).with_suffix("").as_posix() for c in collected}
     escaped = toc_notebooks() - collected
