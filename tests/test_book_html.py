@@ -203,3 +203,62 @@ def test_prune_static_drops_the_mathjax_files_the_chtml_bundle_never_loads(tmp_p
     assert left == ["a11y/sre.js", "input/tex/extensions/mathtools.js", "output/chtml.js", "output/svg.js",
                     "tex-chtml.js", "ui/menu.js"]
     assert freed == 10
+
+
+def _figure_png(transparent=False):
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(3, 2), dpi=100)
+    ax = fig.subplots()
+    import numpy as np
+    x = np.linspace(0, 6, 200)
+    for k in range(5):
+        ax.plot(x, np.sin(x + k), lw=0.8)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", transparent=transparent)
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("transparent", [False, True])
+def test_palette_png_is_smaller_and_looks_the_same(transparent):
+    import io
+
+    import numpy as np
+    from PIL import Image
+    raw = _figure_png(transparent)
+    new = book_html.palette_png(raw)
+    assert len(new) < 0.6 * len(raw)
+    a = np.asarray(Image.open(io.BytesIO(raw)).convert("RGBA"), dtype=float)
+    b = np.asarray(Image.open(io.BytesIO(new)).convert("RGBA"), dtype=float)
+    assert a.shape == b.shape
+    assert np.abs(a - b).mean() < 2.0               # of 255: the eye sees no difference
+    assert np.abs(a[..., 3] - b[..., 3]).mean() < 2.0   # transparency kept
+    assert book_html.palette_png(new) is new        # a palette image is left as it is
+
+
+def test_shrink_images_rewrites_figures_and_embedded_frames_but_not_the_live_site(tmp_path):
+    import base64
+    raw = _figure_png()
+    (tmp_path / "_images").mkdir()
+    (tmp_path / "_images" / "f.png").write_bytes(raw)
+    b64 = base64.b64encode(raw).decode()
+    split = "\\\n".join(b64[i:i + 76] for i in range(0, len(b64), 76))
+    page = f'<img src="data:image/png;base64,{b64}"><script>frames[0] = "data:image/png;base64,{split}";</script>'
+    (tmp_path / "book").mkdir()
+    (tmp_path / "book" / "p.html").write_text(page)
+    (tmp_path / "live").mkdir()
+    (tmp_path / "live" / "p.html").write_text(page)
+    saved = book_html.shrink_images(tmp_path)
+    assert saved > 0
+    assert (tmp_path / "_images" / "f.png").stat().st_size < len(raw)
+    assert (tmp_path / "live" / "p.html").read_text() == page
+    html = (tmp_path / "book" / "p.html").read_text()
+    uris = book_html._DATA_PNG.findall(html)
+    assert len(uris) == 2
+    for text in uris:
+        png = base64.b64decode(text.replace("\\\n", ""))
+        assert png.startswith(b"\x89PNG") and len(png) < len(raw)
+    assert "\\\n" in uris[1] and "\\\n" not in uris[0]
