@@ -56,6 +56,35 @@ TITLE_CALLS = ("suptitle", "set_title", "title")
 LABEL_CALLS = ("set_xlabel", "set_ylabel", "xlabel", "ylabel", "set_zlabel")
 
 
+# --------------------------------------------------------------------------- parallel build
+def build_jobs(environ=os.environ) -> int:
+    """Processes the build reads, executes and writes the pages with (``BOOK_BUILD_JOBS``, default: every core).
+
+    ``jupyter-book build`` (1.x) has no ``-j`` option and always starts Sphinx serially; MyST-NB
+    executes each notebook while Sphinx reads it, so reading in parallel executes the notebooks in
+    parallel (each in its own kernel). ``BOOK_BUILD_JOBS=1`` builds serially.
+    """
+    value = environ.get("BOOK_BUILD_JOBS", "").strip()
+    if not value:
+        return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    try:
+        jobs = int(value)
+    except ValueError:
+        raise ValueError(f"BOOK_BUILD_JOBS must be a whole number of processes, not {value!r}") from None
+    if jobs < 1:
+        raise ValueError(f"BOOK_BUILD_JOBS must be at least 1, not {jobs}")
+    return jobs
+
+
+def configure_parallel(app: Sphinx, config) -> None:
+    """Build with :func:`build_jobs` processes. Runs at ``config-inited``, before Sphinx creates its
+    builder (which decides then whether it may write in parallel)."""
+    jobs = build_jobs()
+    if jobs > 1 and app.parallel <= 1:
+        app.parallel = jobs
+        logger.info("book_html: building with %d processes (BOOK_BUILD_JOBS)", jobs)
+
+
 # --------------------------------------------------------------------------- launch buttons
 def configure_repository(app: Sphinx, config) -> None:
     """Take the repository URL from the environment; drop launch buttons that would be broken."""
@@ -625,6 +654,7 @@ def on_shrink_images(app: Sphinx, exception) -> None:
 
 def setup(app: Sphinx):
     app.connect("config-inited", configure_repository)
+    app.connect("config-inited", configure_parallel)
     app.add_transform(AdmonitionLabels)
     app.add_config_value("book_index_terms", [], "env", list)
     app.add_config_value("book_index_skip", [], "env", list)

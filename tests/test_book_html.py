@@ -262,3 +262,12 @@ def test_shrink_images_rewrites_figures_and_embedded_frames_but_not_the_live_sit
         png = base64.b64decode(text.replace("\\\n", ""))
         assert png.startswith(b"\x89PNG") and len(png) < len(raw)
     assert "\\\n" in uris[1] and "\\\n" not in uris[0]
+
+
+def test_build_jobs_from_the_environment():
+    assert book_html.build_jobs({"BOOK_BUILD_JOBS": "3"}) == 3
+    assert book_html.build_jobs({"BOOK_BUILD_JOBS": " 1 "}) == 1
+    assert book_html.build_jobs({}) >= 1                     # default: the cores this process may use
+    for bad in ("two", "0", "-1", "1.5"):
+        with pytest.raises(ValueError, match="BOOK_BUILD_JOBS"):
+            book_html.build_jobs({"BOOK_BUILD_JOBS": bad})
