@@ -610,10 +610,11 @@ class HeavySymmetricTop:
         return theta0, phi_dot0, psi_dot0, theta_dot0
 
     def cubic_parameters(self, theta0, phi_dot0, psi_dot0, theta_dot0=0.0) -> dict:
-        """The constants ``alpha, beta, a, b`` of report eq. (3.30) for the given initial state.
+        """The constants ``alpha, kappa, a, b`` of report eq. (3.30) for the given initial state.
 
-        ``alpha = 2 E'/I1``, ``beta = 2 M g l / I1``, ``a = p_psi / I1``, ``b = p_phi / I1``, computed
-        without cancellation: ``alpha = theta_dot0^2 + sin^2(theta0) phi_dot0^2 + beta cos(theta0)``.
+        ``alpha = 2 E'/I1``, ``kappa = 2 M g l / I1`` (returned under the key ``"beta"``, the report's
+        name for it), ``a = p_psi / I1``, ``b = p_phi / I1``, computed without cancellation:
+        ``alpha = theta_dot0^2 + sin^2(theta0) phi_dot0^2 + kappa cos(theta0)``.
         Also returned: ``u0 = cos(theta0)``, ``p_phi``, ``p_psi``.
         """
         th, phd, psd, thd = self._initial(theta0, phi_dot0, psi_dot0, theta_dot0)
@@ -626,10 +627,11 @@ class HeavySymmetricTop:
                     p_phi=p_phi, p_psi=p_psi)
 
     def cubic(self, theta0, phi_dot0, psi_dot0, theta_dot0=0.0) -> np.poly1d:
-        """The cubic ``f(u) = (1 - u^2)(alpha - beta u) - (b - a u)^2`` of report eq. (3.33).
+        """The cubic ``f(u) = (1 - u^2)(alpha - kappa u) - (b - a u)^2`` of report eq. (3.33).
 
         ``u_dot^2 = f(u)`` with ``u = cos(theta)``. Returned as a :class:`numpy.poly1d` (callable;
-        ``.coeffs`` are ``(beta, -(alpha + a^2), 2 a b - beta, alpha - b^2)``, highest power first).
+        ``.coeffs`` are ``(kappa, -(alpha + a^2), 2 a b - kappa, alpha - b^2)``, highest power first;
+        ``kappa = 2 M g l / I1``, see :meth:`cubic_parameters`).
         """
         c = self.cubic_parameters(theta0, phi_dot0, psi_dot0, theta_dot0)
         al, be, a, b = c["alpha"], c["beta"], c["a"], c["b"]
@@ -646,7 +648,7 @@ class HeavySymmetricTop:
 
         For the upright start ``theta0 = 0, theta_dot0 = 0`` below the stability threshold
         (:meth:`sleeping_top_stable` false) the upright top is an unstable equilibrium; the range
-        returned is ``(0, arccos(a^2/beta - 1))``, that of the motion which leaves it under an
+        returned is ``(0, arccos(a^2/kappa - 1))``, that of the motion which leaves it under an
         arbitrarily small perturbation. Above the threshold it is ``(0, 0)``.
         """
         c = self.cubic_parameters(theta0, phi_dot0, psi_dot0, theta_dot0)
@@ -682,8 +684,8 @@ class HeavySymmetricTop:
         """Period of the nutation ``theta(t)`` in s, exactly, from an elliptic integral.
 
         With the roots ``u1 <= u2`` in ``[-1, 1]`` (the turning points) and ``u3 >= 1`` of
-        ``f(u) = beta (u - u1)(u2 - u)(u3 - u)``,
-        ``T = 2 int_{u1}^{u2} du / sqrt(f) = 4 K(m) / sqrt(beta (u3 - u1))`` with
+        ``f(u) = kappa (u - u1)(u2 - u)(u3 - u)`` (``kappa = 2 M g l / I1``),
+        ``T = 2 int_{u1}^{u2} du / sqrt(f) = 4 K(m) / sqrt(kappa (u3 - u1))`` with
         ``m = (u2 - u1)/(u3 - u1)`` and ``K`` the complete elliptic integral of the first kind
         (parameter convention of :func:`scipy.special.ellipk`). For steady precession (``u1 = u2``)
         this is the period of small nutations; for a fast top it tends to ``2 pi I1 / (I3 omega3)``.
@@ -709,9 +711,10 @@ class HeavySymmetricTop:
     def sleeping_top_stable(self, omega3) -> bool:
         """Whether the upright top spinning at ``omega3`` (rad/s) is stable: ``omega3^2 > 4 I1 M g l / I3^2``.
 
-        At ``theta = 0`` (``u = 1``) with ``theta_dot = 0``, ``p_phi = p_psi``, ``alpha = beta`` and
-        ``f(u) = (1 - u)^2 (beta (1 + u) - a^2)``: the third root ``a^2/beta - 1`` lies beyond
-        ``u = 1`` (no motion away from the vertical) exactly when ``a^2 > 2 beta``.
+        At ``theta = 0`` (``u = 1``) with ``theta_dot = 0``, ``p_phi = p_psi``, ``alpha = kappa`` and
+        ``f(u) = (1 - u)^2 (kappa (1 + u) - a^2)`` (``kappa = 2 M g l / I1``): the third root
+        ``a^2/kappa - 1`` lies beyond ``u = 1`` (no motion away from the vertical) exactly when
+        ``a^2 > 2 kappa``.
         """
         omega3 = finite("omega3", omega3)
         return bool(omega3 * omega3 > 4.0 * self.I1 * self.mgl / self.I3**2)
