@@ -1701,3 +1701,114 @@ __getattr__ = _moved(__name__, {
     "cartesian_pendulum": (__name__, "cartesian_pendulum_diagram"),
     "bead_on_hoop": (__name__, "bead_on_hoop_diagram"),
 })
+
+
+# ============================================================================ a projectile and a varied path
+def projectile_diagram(*, distance=10.0, flight_time=2.0, g=9.81, epsilon=1.0, t=0.6):
+    """A projectile thrown from the origin that lands ``distance`` away after ``flight_time``.
+
+    The plane of the throw has ``x`` horizontal and the height ``y`` measured upwards. The true
+    path ``q*`` (solid) is the stationary path of ``L = (xdot^2 + ydot^2)/2 - g y`` (per unit
+    mass) between the fixed end points ``(0, 0)`` at ``t = 0`` and ``(distance, 0)`` at
+    ``t = flight_time``, found by :func:`mechanics.action.stationary_path`: the parabola
+    ``x = distance t/T``, ``y = g t (T - t)/2``, apex ``g T^2/8``. The dashed path is the varied
+    path ``q* + epsilon eta`` with the vertical bump ``eta = (0, sin(pi t/T))`` of the chapter
+    "The principle of least action": the same end points, a different action. The mass ``m`` is
+    drawn on the true path at time ``t``, with its weight ``m g`` pointing down.
+
+    Parameters
+    ----------
+    distance : float
+        Range of the throw (m), > 0.
+    flight_time : float
+        Time of flight ``T`` (s), > 0.
+    g : float
+        Gravitational acceleration (m/s^2), > 0, pointing down (``-y``).
+    epsilon : float
+        Amplitude of the drawn varied path (m), finite; ``0`` draws the true path alone.
+    t : float
+        Time at which the mass is drawn on the true path (s), ``0 <= t <= flight_time``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$m$``, ``$m\\mathbf{g}$``, ``$t = 0$``, ``$t = T$``, ``$d$``,
+        ``$q^*$`` (and ``$q^* + \\varepsilon\\eta$`` when ``epsilon != 0``). Gids: ``"true-path"``
+        and ``"varied-path"`` (lines through the samples, in metres), ``"mass"`` (a Circle at the
+        position at time ``t``), ``"weight"`` (an arrow from the mass), ``"start"``, ``"end"``
+        (the fixed end points).
+
+    Raises
+    ------
+    ValueError
+        If ``distance``, ``flight_time`` or ``g`` is not positive, ``epsilon`` is not finite, or
+        ``t`` is not in ``[0, flight_time]`` (the message names the argument).
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import projectile_diagram
+    >>> fig = projectile_diagram(t=0.6)
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $x$, $y$, $t = 0$, $t = T$, $d$, $q^*$, $q^* + \\varepsilon\\eta$, $m$, $m\\mathbf{g}$
+    >>> mass = [c for c in fig.findobj(Circle) if c.get_gid() == "mass"][0]
+    >>> x, y = mass.center                 # (d t/T, g t (T - t)/2) at t = 0.6 s
+    >>> print(f"{x:.4f} m, {y:.4f} m")
+    3.0000 m, 4.1202 m
+    """
+    from .action import stationary_path
+
+    d = positive("distance", distance)
+    T = positive("flight_time", flight_time)
+    g = positive("g", g)
+    epsilon = finite("epsilon", epsilon)
+    t = finite("t", t)
+    if not 0.0 <= t <= T:
+        raise ValueError(f"t must lie in [0, flight_time] = [0, {T:g}] s (during the flight), got {t!r}")
+
+    def lagrangian(_, q, v):                  # per unit mass: q = (x, y), v = (xdot, ydot)
+        return 0.5 * (v[0] ** 2 + v[1] ** 2) - g * q[1]
+
+    tt, q = stationary_path(lagrangian, [0.0, 0.0], [d, 0.0], 0.0, T, n=60)
+    apex = g * T ** 2 / 8
+    scale = max(d, apex)
+    s = _Sketch(size=(5.2, 3.4))
+    # axes: x along the ground, y up
+    s.arrow((-0.04 * scale, 0.0), (d + 0.16 * scale, 0.0), lw=1.0, head=9, gid="x-axis")
+    s.text((d + 0.2 * scale, 0.0), "$x$")
+    top = apex + abs(epsilon) + 0.2 * scale
+    s.arrow((0.0, -0.04 * scale), (0.0, top), lw=1.0, head=9, gid="y-axis")
+    s.text((0.0, top + 0.05 * scale), "$y$")
+    # the fixed end points and the range
+    for gid, xy in (("start", (0.0, 0.0)), ("end", (d, 0.0))):
+        dot = Circle(xy, 0.018 * scale, facecolor="white", edgecolor=INK, lw=1.1, zorder=6)
+        dot.set_gid(gid)
+        s.ax.add_patch(dot)
+    s.text((-0.02 * scale, -0.07 * scale), "$t = 0$", size=FONT - 1, ha="right")
+    s.text((d, -0.08 * scale), "$t = T$", size=FONT - 1)
+    y_dim = -0.2 * scale
+    span = FancyArrowPatch((0.0, y_dim), (d, y_dim), arrowstyle="<|-|>", mutation_scale=9, color=REF, lw=0.9,
+                           shrinkA=0, shrinkB=0, zorder=3)
+    span.set_gid("range")
+    s.ax.add_patch(span)
+    s._track((0.0, y_dim), (d, y_dim))
+    s.text((d / 2, y_dim - 0.06 * scale), "$d$", color=REF)
+    # the true path and a varied path with the same end points
+    s.line(*q.T, lw=LW * 1.6, gid="true-path")
+    k = int(0.8 * (len(tt) - 1))
+    s.text(q[:, k] + np.array([0.07, 0.02]) * scale, "$q^*$", ha="left")
+    if epsilon != 0.0:
+        varied = q + epsilon * np.vstack([0.0 * tt, np.sin(np.pi * tt / T)])
+        s.line(*varied.T, color=ANGLE, lw=1.1, ls=(0, (5, 3)), gid="varied-path")
+        k = (len(tt) - 1) // 2                 # above (below) the varied path's apex
+        s.text(varied[:, k] + np.array([0.0, 0.07 * np.sign(epsilon)]) * scale, r"$q^* + \varepsilon\eta$",
+               color=ANGLE)
+    # the mass at time t and its weight
+    P = np.array([d * t / T, 0.5 * g * t * (T - t)])
+    s.mass(P, r=0.03 * scale, gid="mass")
+    s.text(P + np.array([0.07, -0.02]) * scale, "$m$")
+    s.arrow(P, P + np.array([0.0, -0.2 * scale]), color=FORCE, gid="weight")
+    s.text(P + np.array([0.1 * scale, -0.17 * scale]), r"$m\mathbf{g}$", color=FORCE)
+    return s.finish()
+
+
+__all__ += ["projectile_diagram"]

@@ -58,6 +58,8 @@ EXPECTED = {
     "poinsot_construction": {r"$\mathbf{L}$", r"$\boldsymbol{\omega}$", "$O$", r"$2T/|\mathbf{L}|$", "invariable plane",
                              "energy ellipsoid", "polhode"},
     "bowl_particle": {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"},
+    "projectile_diagram": {"$x$", "$y$", "$m$", r"$m\mathbf{g}$", "$t = 0$", "$t = T$", "$d$", "$q^*$",
+                           r"$q^* + \varepsilon\eta$"},
 }
 
 
@@ -302,3 +304,41 @@ def test_diagrams_are_named_apart_from_the_physics_and_old_names_warn(old, new):
     assert alias is getattr(diagrams, new)
     with pytest.raises(AttributeError, match="no_such_diagram"):
         diagrams.no_such_diagram
+
+
+# -- the projectile and a varied path (chapter "The principle of least action") -------------------------
+def test_projectile_diagram_draws_the_stationary_path_and_a_varied_path_with_the_same_end_points():
+    from mechanics import stationary_path
+
+    d, T, g, eps, t = 8.0, 1.6, 9.81, 0.7, 1.1
+    fig = diagrams.projectile_diagram(distance=d, flight_time=T, g=g, epsilon=eps, t=t)
+    true = np.column_stack(by_gid(fig, "true-path").get_data())
+    n = len(true) - 1
+    tt = np.linspace(0.0, T, n + 1)
+    # the hand-derived parabola x = d t/T, y = g t (T - t)/2 ...
+    assert np.allclose(true, np.column_stack([d * tt / T, 0.5 * g * tt * (T - tt)]), atol=1e-9)
+    # ... which is the stationary path of L = v^2/2 - g y between the fixed end points
+    _, q = stationary_path(lambda _, q, v: 0.5 * (v[0]**2 + v[1]**2) - g * q[1], [0, 0], [d, 0], 0.0, T, n=n)
+    assert np.allclose(true, q.T, atol=1e-9)
+    assert np.isclose(true[:, 1].max(), g * T**2 / 8, rtol=1e-3)          # apex g T^2/8 (sampled)
+    varied = np.column_stack(by_gid(fig, "varied-path").get_data())
+    assert np.allclose(varied[[0, -1]], true[[0, -1]])                    # same end points
+    assert np.allclose(varied[:, 0], true[:, 0])                          # a vertical bump eps sin(pi t/T)
+    assert np.allclose(varied[:, 1] - true[:, 1], eps * np.sin(np.pi * tt / T))
+    assert np.allclose(centre(fig, "start"), (0.0, 0.0)) and np.allclose(centre(fig, "end"), (d, 0.0))
+    mass = centre(fig, "mass")
+    assert np.allclose(mass, (d * t / T, 0.5 * g * t * (T - t)))          # on the true path at time t
+    weight = arrow_end(fig, "weight") - mass
+    assert np.isclose(weight[0], 0.0) and weight[1] < 0                   # straight down
+    # no varied path for epsilon = 0
+    fig0 = diagrams.projectile_diagram(epsilon=0.0)
+    assert not [a for a in fig0.findobj() if a.get_gid() == "varied-path"]
+    assert r"$q^* + \varepsilon\eta$" not in labels(fig0)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"distance": 0.0}, "distance"), ({"flight_time": -1.0}, "flight_time"),
+                                          ({"g": 0.0}, "g"), ({"epsilon": float("nan")}, "epsilon"),
+                                          ({"t": -0.1}, "t"), ({"t": 2.5}, "t")])
+def test_projectile_diagram_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        diagrams.projectile_diagram(**kwargs)
