@@ -40,7 +40,7 @@ __all__ = [
     "spring_mass", "simple_pendulum", "spherical_pendulum", "double_pendulum", "rigid_body_frames",
     "euler_angles_diagram", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box",
     "cartesian_pendulum_diagram", "bead_on_hoop_diagram", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
-    "poinsot_construction", "chapter_map", "bowl_particle",
+    "poinsot_construction", "chapter_map", "bowl_particle", "virtual_displacement_diagram",
 ]
 
 INK = "#1a1a1a"            # lines, bodies, masses
@@ -717,6 +717,112 @@ def bead_on_hoop_diagram(*, theta=0.8, R=1.0, omega=1.0):
     s.arrow((1.2 * R, 0.9 * R), (1.2 * R, 0.45 * R), color=FORCE, gid="gravity")
     s.text((1.3 * R, 0.68 * R), r"$\mathbf{g}$", color=FORCE, ha="left")
     return s.finish()
+
+
+def virtual_displacement_diagram(*, x=0.55, curvature=1.2, displacement=0.5):
+    """A virtual displacement tangent to a constraint curve, and the ideal constraint force normal to it.
+
+    The constraint is the smooth curve (or the cross-section of a surface) ``y = curvature x^2 / 2``
+    at a frozen time, with the allowed side above it (the hatched side is the material of the
+    surface). A particle sits on it at ``P = (x, curvature x^2 / 2)``. The drawing shows the
+    tangent line at ``P`` (dashed), a virtual displacement ``delta r`` along the unit tangent
+    ``(1, curvature x) / sqrt(1 + curvature^2 x^2)``, the constraint force ``C`` of a frictionless
+    surface along the unit normal ``(-curvature x, 1) / sqrt(1 + curvature^2 x^2)`` (into the allowed
+    side), and the right angle between them: ``C . delta r = 0``, the statement that an ideal
+    constraint does no virtual work. A faint point on the curve near the tip of ``delta r`` marks a
+    nearby allowed position: the curve and its tangent part only at second order in ``|delta r|``.
+
+    Parameters
+    ----------
+    x : float
+        Abscissa of the particle on the curve (m), in ``[-1, 1]``.
+    curvature : float
+        Curvature of the curve at its lowest point (1/m), > 0, at most 3.
+    displacement : float
+        Drawn length of the virtual displacement ``delta r`` (m), in ``(0, 0.8]``; it stands for an
+        infinitesimal one.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$m$``, ``$\\delta\\mathbf{r}$``, ``$\\mathbf{C}$``, ``$g(\\mathbf{r}) = 0$``,
+        ``tangent line`` and ``$\\mathbf{C}\\cdot\\delta\\mathbf{r} = 0$``. Gids: ``"constraint"``
+        (the curve), ``"particle"`` (a Circle at ``P``), ``"tangent"`` (the dashed line),
+        ``"displacement"`` and ``"constraint-force"`` (arrows starting at ``P``), ``"right-angle"``
+        and ``"nearby"`` (the allowed position near the tip of ``delta r``). The figure also carries
+        ``fig.geometry``, a dict with the drawn ``"point"``, unit ``"tangent"`` and unit ``"normal"``.
+
+    Raises
+    ------
+    ValueError
+        If ``x``, ``curvature`` or ``displacement`` is not finite or out of its range (the message
+        names the argument).
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import virtual_displacement_diagram
+    >>> fig = virtual_displacement_diagram()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $g(\\mathbf{r}) = 0$, tangent line, $m$, $\\delta\\mathbf{r}$, $\\mathbf{C}$, $\\mathbf{C}\\cdot\\delta\\mathbf{r} = 0$
+    >>> geo = fig.geometry
+    >>> float(round(abs(geo["tangent"] @ geo["normal"]), 12))   # the force does no work along delta r
+    0.0
+    """
+    x = in_range("x", x, -1.0, 1.0)
+    k = in_range("curvature", curvature, 0.0, 3.0)
+    if k <= 0.0:
+        raise ValueError(f"curvature must be positive (> 0), got {curvature!r}")
+    d = finite("displacement", displacement)
+    if not 0.0 < d <= 0.8:
+        raise ValueError(f"displacement must lie in (0, 0.8], got {displacement!r}")
+    s = _Sketch(size=(4.6, 3.6))
+    curve_y = lambda u: 0.5 * k * u ** 2        # noqa: E731  the constraint g = y - k x^2/2 = 0
+    xs = np.linspace(-1.1, 1.1, 201)
+    pts = np.column_stack([xs, curve_y(xs)])
+    s.curve(pts, lw=LW * 1.4, gid="constraint")
+    # hatching below the curve: the side the particle may not enter
+    for u in np.linspace(-1.05, 1.05, 22):
+        tan_u = np.array([1.0, k * u]) / np.hypot(1.0, k * u)
+        nrm_u = np.array([-tan_u[1], tan_u[0]])
+        a = np.array([u, curve_y(u)])
+        s.line(a, a - 0.09 * nrm_u - 0.06 * tan_u, lw=0.7, color=REF)
+    start = pts[0] if x >= 0 else pts[-1]              # label the branch away from the particle
+    s.text(start + np.array([0.0, 0.1]), r"$g(\mathbf{r}) = 0$", size=FONT - 1)
+    P = np.array([x, curve_y(x)])
+    tangent = np.array([1.0, k * x]) / np.hypot(1.0, k * x)
+    normal = np.array([-tangent[1], tangent[0]])          # into the allowed side (y above the curve)
+    # the tangent line at P, dashed
+    reach = max(0.95, 1.35 * d)
+    s.dashed(P - 0.8 * reach * tangent, P + reach * tangent, lw=0.9, gid="tangent")
+    s.text(P - 0.8 * reach * tangent - 0.12 * normal, "tangent line", color=REF, size=FONT - 3)
+    # a nearby allowed position: the point of the curve below the tip of delta r
+    tip = P + d * tangent
+    u = tip[0]
+    for _ in range(20):                                  # the curve point whose normal passes through the tip
+        f = (u - tip[0]) + k * u * (curve_y(u) - tip[1])
+        df = 1.0 + k * (curve_y(u) - tip[1]) + (k * u) ** 2
+        u -= f / df
+    near = np.array([u, curve_y(u)])
+    nearby = Circle(tuple(near), 0.035, facecolor="white", edgecolor=INK, lw=0.9, zorder=5)
+    s.ax.add_patch(nearby)
+    nearby.set_gid("nearby")
+    s.line(tip, near, lw=0.7, color=REF, ls=(0, (1, 1.5)))
+    s.mass(P, r=0.05, gid="particle")
+    s.text(P - 0.17 * normal - 0.08 * tangent, "$m$")
+    # the virtual displacement along the tangent, the constraint force along the normal
+    s.arrow(P, tip, color=MOTION, lw=LW * 1.2, gid="displacement")
+    s.text(P + 0.6 * d * tangent - 0.13 * normal, r"$\delta\mathbf{r}$", color=MOTION)
+    force = 0.6
+    s.arrow(P, P + force * normal, color=FORCE, lw=LW * 1.2, gid="constraint-force")
+    s.text(P + 1.1 * force * normal + 0.02 * tangent, r"$\mathbf{C}$", color=FORCE)
+    # the right angle between them
+    e = 0.09
+    corner = np.array([P + e * tangent, P + e * (tangent + normal), P + e * normal])
+    s.curve(corner, lw=0.9, color=INK, gid="right-angle")
+    s.text(P + (1.1 * force + 0.28) * normal, r"$\mathbf{C}\cdot\delta\mathbf{r} = 0$", size=FONT - 1)
+    fig = s.finish()
+    fig.geometry = {"point": P, "tangent": tangent, "normal": normal}
+    return fig
 
 
 # ============================================================================ three-dimensional

@@ -58,6 +58,8 @@ EXPECTED = {
     "poinsot_construction": {r"$\mathbf{L}$", r"$\boldsymbol{\omega}$", "$O$", r"$2T/|\mathbf{L}|$", "invariable plane",
                              "energy ellipsoid", "polhode"},
     "bowl_particle": {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"},
+    "virtual_displacement_diagram": {"$m$", r"$\delta\mathbf{r}$", r"$\mathbf{C}$", r"$g(\mathbf{r}) = 0$",
+                                     "tangent line", r"$\mathbf{C}\cdot\delta\mathbf{r} = 0$"},
 }
 
 
@@ -244,6 +246,11 @@ def test_chapter_map_layers_and_reduction():
     (lambda: diagrams.poinsot_construction(omega0=(0, 0, 0)), "omega0"),
     (lambda: diagrams.poinsot_construction(I=(1, -2, 3)), "I2"),
     (lambda: diagrams.simple_pendulum(theta=float("nan")), "theta"),
+    (lambda: diagrams.virtual_displacement_diagram(x=1.5), "x"),
+    (lambda: diagrams.virtual_displacement_diagram(curvature=0.0), "curvature"),
+    (lambda: diagrams.virtual_displacement_diagram(curvature=float("inf")), "curvature"),
+    (lambda: diagrams.virtual_displacement_diagram(displacement=-0.1), "displacement"),
+    (lambda: diagrams.virtual_displacement_diagram(displacement=2.0), "displacement"),
 ])
 def test_bad_input_is_a_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=name):
@@ -302,3 +309,33 @@ def test_diagrams_are_named_apart_from_the_physics_and_old_names_warn(old, new):
     assert alias is getattr(diagrams, new)
     with pytest.raises(AttributeError, match="no_such_diagram"):
         diagrams.no_such_diagram
+
+
+# -- d'Alembert's principle (chapter "Constraints and constraint forces") -----------------------------
+@pytest.mark.parametrize("x, curvature, d", [(0.55, 1.2, 0.5), (-0.8, 2.5, 0.8), (0.0, 0.3, 0.2)])
+def test_virtual_displacement_is_tangent_and_the_constraint_force_normal(x, curvature, d):
+    fig = diagrams.virtual_displacement_diagram(x=x, curvature=curvature, displacement=d)
+    P = np.array([x, curvature * x**2 / 2])                   # on the curve y = k x^2 / 2
+    assert np.allclose(centre(fig, "particle"), P)
+    curve = np.column_stack(by_gid(fig, "constraint").get_data())
+    assert np.allclose(curve[:, 1], curvature * curve[:, 0]**2 / 2)
+    # delta r along the curve's tangent dy/dx = k x, of the drawn length
+    dr = arrow_end(fig, "displacement") - P
+    assert np.isclose(np.linalg.norm(dr), d)
+    assert np.isclose(dr[1] / dr[0], curvature * x) and dr[0] > 0
+    # the constraint force along the normal, into the allowed side above the curve
+    C = arrow_end(fig, "constraint-force") - P
+    assert np.isclose(C @ dr, 0.0, atol=1e-12) and C[1] > 0
+    assert np.isclose(C @ np.array([1.0, curvature * x]), 0.0, atol=1e-12)
+    # the dashed tangent line passes through P along delta r
+    line = np.column_stack(by_gid(fig, "tangent").get_data())
+    for end in line:
+        w = end - P
+        assert abs(w[0] * dr[1] - w[1] * dr[0]) < 1e-12
+    # the nearby allowed position is on the curve, a second-order distance from the tip of delta r
+    near = centre(fig, "nearby")
+    assert np.isclose(near[1], curvature * near[0]**2 / 2)
+    gap = np.linalg.norm(near - (P + dr))
+    assert gap < curvature * d**2                              # |curve - tangent| ~ k d^2 / 2
+    geo = fig.geometry
+    assert np.allclose(geo["point"], P) and np.isclose(geo["tangent"] @ geo["normal"], 0.0)
