@@ -16,6 +16,11 @@ State convention of the numeric system: ``y = (q_1, ..., q_n, p_1, ..., p_n)`` (
 velocities). In these variables the Gauss-Legendre method of :func:`mechanics.simulate`
 (``method="gauss-legendre"``) is symplectic: it preserves phase-space area (Liouville) and
 keeps the energy error bounded over very long runs.
+
+Canonical transformations and action-angle variables: :func:`is_canonical` tests new variables
+``Q(q, p), P(q, p)`` by their Poisson brackets; :func:`action_variable` and
+:func:`orbit_frequency` give the action ``J(E) = (1/2 pi) closed-integral p dq`` and the
+frequency ``omega(E) = dE/dJ = 2 pi / T(E)`` of a one-degree-of-freedom system by quadrature.
 """
 
 from __future__ import annotations
@@ -30,8 +35,8 @@ import sympy as sp
 from ._compiled import CompiledRHS
 from .integrate import Trajectory, simulate as _simulate
 
-__all__ = ["HamiltonianSystem", "NumericHamiltonianSystem", "legendre_transform", "pendulum_period", "poisson_bracket",
-           "polygon_area"]
+__all__ = ["HamiltonianSystem", "NumericHamiltonianSystem", "action_variable", "is_canonical", "legendre_transform",
+           "orbit_frequency", "pendulum_period", "poisson_bracket", "polygon_area"]
 
 
 def _symbol_list(name: str, values) -> list:
@@ -745,3 +750,447 @@ def pendulum_period(amplitude, g: float = 9.81, l: float = 1.0):
         raise ValueError(f"amplitude must lie in [0, pi) rad, got {amplitude!r}")
     T = 4 * np.sqrt(positive("l", l) / positive("g", g)) * ellipk(np.sin(a / 2) ** 2)
     return float(T) if T.ndim == 0 else T
+
+
+# --------------------------------------------- canonical transformations, action-angle variables
+def _expressions(name: str, values, n: int) -> list:
+    """``values`` (one expression or a sequence) as a list of ``n`` sympy expressions."""
+    if isinstance(values, (sp.Basic, int, float)):
+        values = [values]
+    try:
+        out = [sp.sympify(v) for v in values]
+    except (sp.SympifyError, TypeError) as exc:
+        raise ValueError(f"{name} must be sympy expressions in the old variables, got {values!r}") from exc
+    for e in out:
+        if not isinstance(e, sp.Expr):
+            raise ValueError(f"{name} must be sympy expressions in the old variables, got {e!r}")
+    if len(out) != n:
+        raise ValueError(f"{name} must hold one expression per degree of freedom ({n}), got {len(out)}")
+    return out
+
+
+def is_canonical(Q, P, coordinates, momenta) -> bool:
+    """True if the new variables ``Q(q, p), P(q, p)`` are canonical.
+
+    The test is the Poisson-bracket one: ``(Q, P)`` is canonical iff, in the old variables,
+
+    .. math:: \\{Q_i, P_j\\} = \\delta_{ij}, \\qquad \\{Q_i, Q_j\\} = 0, \\qquad \\{P_i, P_j\\} = 0,
+
+    with the bracket of :func:`poisson_bracket` (``{q, p} = +1``). Then Hamilton's equations keep
+    their form in ``(Q, P)`` (with the new Hamiltonian ``K = H`` for a transformation that does not
+    depend on time), and the transformation keeps phase-space area.
+
+    Parameters
+    ----------
+    Q, P : sympy expression or sequence of sympy expressions
+        The new coordinates and momenta as functions of the old ones (and of parameters, or
+        ``t`` for a time-dependent transformation: the brackets are taken at fixed ``t``); a
+        single expression for one degree of freedom.
+    coordinates, momenta : sequences of sympy Symbols
+        The old canonical pairs ``(q_i, p_i)``, in the same order.
+
+    Returns
+    -------
+    bool
+        True if all ``n (2n - 1)`` independent brackets have their canonical values, else False.
+        Each bracket minus its canonical value is reduced by ``sympy.simplify`` (a handful of
+        small expressions); one that ``simplify`` leaves nonzero is evaluated at seeded random
+        points, and is nonzero (not canonical) unless every value is a round-off residue.
+
+    Raises
+    ------
+    ValueError
+        If ``coordinates`` or ``momenta`` are not distinct plain Symbols or do not pair up, or if
+        ``Q`` or ``P`` is not a sympy expression (or a sequence of them) with one entry per
+        degree of freedom.
+
+    Examples
+    --------
+    The harmonic oscillator's angle and action, ``phi = atan(m w q / p)`` and
+    ``J = (p^2 + m^2 w^2 q^2) / (2 m w)`` (so that ``H = w J``), are canonical; doubling the
+    momentum, or swapping ``q`` and ``p`` without a sign change, is not:
+
+    >>> import sympy as sp
+    >>> from mechanics import is_canonical
+    >>> q, p = sp.symbols("q p", real=True)
+    >>> m, w = sp.symbols("m omega", positive=True)
+    >>> is_canonical(sp.atan(m * w * q / p), (p**2 + m**2 * w**2 * q**2) / (2 * m * w), [q], [p])
+    True
+    >>> is_canonical(q, 2 * p, [q], [p]), is_canonical(p, q, [q], [p]), is_canonical(p, -q, [q], [p])
+    (False, False, True)
+    """
+    from ._scales import vanishes_identically
+
+    qs = _symbol_list("coordinates", coordinates)
+    ps = _symbol_list("momenta", momenta)
+    if len(qs) != len(ps):
+        raise ValueError(f"coordinates and momenta must pair up, got {len(qs)} coordinates and {len(ps)} momenta")
+    if set(qs) & set(ps):
+        raise ValueError("a symbol cannot be both a coordinate and a momentum")
+    n = len(qs)
+    Qs, Ps = _expressions("Q", Q, n), _expressions("P", P, n)
+
+    def bracket_is(f, g, value) -> bool:
+        d = poisson_bracket(f, g, qs, ps) - value
+        if d == 0:
+            return True
+        d = sp.simplify(d)
+        return d == 0 or vanishes_identically(d, signed=qs + ps)
+
+    for i in range(n):
+        for j in range(n):
+            if not bracket_is(Qs[i], Ps[j], 1 if i == j else 0):
+                return False
+        for j in range(i + 1, n):
+            if not (bracket_is(Qs[i], Qs[j], 0) and bracket_is(Ps[i], Ps[j], 0)):
+                return False
+    return True
+
+
+_ONE_DEGREE = weakref.WeakKeyDictionary()
+
+
+class _OneDegree:
+    """``H = a(q) p^2 + b(q) p + c(q)`` of a one-degree-of-freedom system, as fast scalar functions.
+
+    ``V(q) = c - b^2 / (4 a)`` is the least ``H`` at ``q`` (over ``p``): the motion at energy ``E``
+    is where ``V(q) <= E``, with ``p = (-b +- sqrt(D)) / (2 a)``, ``D = 4 a (E - V)``, and
+    ``q' = dH/dp = 2 a p + b = +- sqrt(D)``.
+    """
+
+    def __init__(self, system: HamiltonianSystem):
+        (q,), (p,) = system.coordinates, system.momenta
+        H = system.H
+        if system.t in H.free_symbols:
+            raise ValueError(f"system: H depends explicitly on {system.t} (its energy is not conserved, so its "
+                             "orbits have no action J(E)); pass a Hamiltonian without explicit time dependence")
+        try:
+            poly = sp.Poly(sp.expand(H), p)
+        except sp.PolynomialError:
+            poly = None
+        if poly is None or poly.degree() != 2:
+            raise ValueError(f"system: H must be quadratic in the momentum {p}, H = a(q) p^2 + b(q) p + c(q) "
+                             f"(the Hamiltonians of mechanics); got H = {H}")
+        a, b, c = (poly.coeff_monomial(p ** k) for k in (2, 1, 0))
+        V = c - b ** 2 / (4 * a)
+        self.params = sorted(system.parameters, key=lambda s: (str(s), sp.srepr(s)))
+        self._f = sp.lambdify([q] + self.params, [a, b, V, sp.diff(V, q)], modules="math")
+        self.is_2pi_periodic = None
+
+    def bind(self, k: list):
+        f = self._f
+
+        def evaluate(x: float):
+            try:
+                out = [float(v) for v in f(float(x), *k)]
+            except (ZeroDivisionError, OverflowError, ValueError, TypeError):
+                return (np.nan,) * 4
+            return tuple(out) if all(np.isfinite(out)) else (np.nan,) * 4
+        return evaluate
+
+
+def _positive_kinetic(ev, x):
+    if not ev(x)[0] > 0:
+        raise ValueError(f"system: the coefficient a(q) of p^2 in H must be positive (a positive kinetic energy); "
+                         f"it is {ev(x)[0]!r} at q = {x:.6g}")
+
+
+def _one_degree(system, parameter_values, q0, energy):
+    """``(evaluate, kind, q_lo, q_hi, E)`` of the orbit at ``energy``: ``kind`` 'libration' or 'rotation'."""
+    from scipy.optimize import minimize_scalar
+
+    from ._common import _match_parameters
+    from ._validation import finite
+
+    if isinstance(system, NumericHamiltonianSystem):
+        if parameter_values is None:
+            parameter_values = system.parameter_values
+        system = system.system
+    if not isinstance(system, HamiltonianSystem):
+        raise ValueError(f"system must be a HamiltonianSystem (or its numeric form), got {type(system).__name__}")
+    if system.n != 1:
+        raise ValueError(f"system must have one degree of freedom, got {system.n} ({system.coordinates}): the "
+                         "action J = (1/2 pi) closed-integral p dq is defined here for one (q, p) pair")
+    E = finite("energy", energy)
+    pieces = _ONE_DEGREE.get(system)
+    if pieces is None:
+        pieces = _ONE_DEGREE[system] = _OneDegree(system)
+    subs = _match_parameters(system.parameters, parameter_values or {})
+    ev = pieces.bind([subs[s] for s in pieces.params])
+
+    def V(x):
+        return ev(x)[2]
+
+    def allowed(x):
+        v = V(x)
+        return np.isfinite(v) and v < E
+
+    # the start point: q0, or the bottom of the well reached by descending V from q = 0
+    if q0 is None:
+        v0 = V(0.0)
+        if not np.isfinite(v0):
+            raise ValueError("q0: H is not finite at q = 0, where the search for the bottom of the well starts; "
+                             "pass q0, a point of the well")
+        h = 1e-3
+        s = -1.0 if V(-h) < V(h) else 1.0
+        if min(V(-h), V(h)) >= v0:
+            qs = minimize_scalar(V, bounds=(-h, h), method="bounded", options={"xatol": 1e-14}).x
+        else:
+            xs = [0.0, s * h]
+            for k in range(400):
+                x = xs[-1] + s * h * 1.25 ** k
+                vx = V(x)
+                if not np.isfinite(vx):
+                    raise ValueError("q0: descending H from q = 0 meets a point where it is not finite; pass q0")
+                xs.append(x)
+                if vx >= V(xs[-2]):
+                    break
+            else:
+                raise ValueError("q0: H has no minimum in q reached from q = 0 (it decreases without bound); "
+                                 "no bounded motion")
+            lo, hi = sorted((xs[-3], xs[-1]))
+            qs = minimize_scalar(V, bounds=(lo, hi), method="bounded", options={"xatol": 1e-14 * (1 + abs(lo))}).x
+        _positive_kinetic(ev, qs)
+        if not V(qs) < E:
+            raise ValueError(f"energy {E!r} is not above the bottom of the well, min H = {V(qs)!r} at q = {qs:.6g}: "
+                             "there is no motion at this energy")
+    else:
+        qs = finite("q0", q0)
+        if not np.isfinite(V(qs)):
+            raise ValueError(f"q0: H is not finite at q0 = {qs!r}")
+        _positive_kinetic(ev, qs)
+        if not V(qs) < E:
+            raise ValueError(f"energy {E!r}: no motion passes through q0 = {qs!r} at this energy, its least energy "
+                             f"there is {V(qs)!r}")
+
+    # 2 pi periodic in q: a rotation over the top of every barrier is possible
+    if pieces.is_2pi_periodic is None or pieces._periodic_key != tuple(subs.items()):
+        tests = [0.3, 1.1, -2.0, 2.9, qs]
+        pieces.is_2pi_periodic = all(
+            np.allclose(ev(x)[:3], ev(x + 2 * np.pi)[:3], rtol=1e-10, atol=1e-12) and np.isfinite(ev(x)[0])
+            for x in tests)
+        pieces._periodic_key = tuple(subs.items())
+    if pieces.is_2pi_periodic:
+        grid = qs + np.linspace(0.0, 2 * np.pi, 721)
+        Vg = np.array([V(x) for x in grid])
+        if np.all(np.isfinite(Vg)):
+            i = int(np.argmax(Vg))
+            lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+            r = minimize_scalar(lambda x: -V(x), bounds=(lo, hi), method="bounded", options={"xatol": 1e-13})
+            q_top, V_top = (r.x, -r.fun) if -r.fun >= Vg[i] else (grid[i], Vg[i])
+            if abs(E - V_top) <= 1e-12 * max(1.0, abs(V_top), abs(V(qs))):
+                raise ValueError(f"energy {E!r} is that of the separatrix (the top of the barrier at q = "
+                                 f"{q_top:.6g}): the period is infinite there")
+            if E > V_top:
+                return ev, "rotation", q_top, q_top + 2 * np.pi, E
+
+    def turning_point(direction: float) -> float:
+        h0 = 1e-3 * max(1.0, abs(qs))
+        cap = np.pi / 16 if pieces.is_2pi_periodic else np.inf
+        prev2, prev = None, (qs, V(qs))
+        for k in range(300):
+            x = prev[0] + direction * min(h0 * 1.25 ** k, cap)
+            v = V(x)
+            lo = hi = None
+            if not (np.isfinite(v) and v < E):
+                lo, hi = prev[0], x
+            elif prev2 is not None and prev[1] > prev2[1] and prev[1] >= v:   # a barrier top sampled at prev
+                a_, b_ = sorted((prev2[0], x))
+                r = minimize_scalar(lambda y: -V(y), bounds=(a_, b_), method="bounded",
+                                    options={"xatol": 1e-14 * (1 + abs(a_))})
+                if not allowed(r.x):
+                    lo, hi = prev2[0], r.x
+            if lo is not None:
+                for _ in range(200):
+                    mid = 0.5 * (lo + hi)
+                    if mid == lo or mid == hi:
+                        break
+                    if allowed(mid):
+                        lo = mid
+                    else:
+                        hi = mid
+                if E - V(lo) > 1e-6 * (E - V(qs)):
+                    raise ValueError(f"energy {E!r}: the motion reaches q = {hi:.6g}, where H is singular, before "
+                                     "it turns: no bounded motion")
+                return lo
+            prev2, prev = prev, (x, v)
+        raise ValueError(f"energy {E!r}: q runs away to {'+' if direction > 0 else '-'}infinity (no turning point): "
+                         "there is no bounded motion at this energy")
+
+    q1, q2 = turning_point(-1.0), turning_point(+1.0)
+    _positive_kinetic(ev, q1)
+    _positive_kinetic(ev, q2)
+    return ev, "libration", q1, q2, E
+
+
+def _quad(f, a, b, what):
+    from scipy.integrate import quad
+    value, err, info = quad(f, a, b, limit=400, epsabs=0.0, epsrel=1e-10, full_output=1)[:3]
+    if not (np.isfinite(value) and np.isfinite(err)):
+        raise ValueError(f"energy: the {what} integrand is not finite on the orbit: H is singular between its "
+                         "turning points (no bounded motion)")
+    if err > 1e-5 * abs(value):
+        raise ValueError(f"energy: the quadrature of the {what} does not converge (estimated error {err:.2g} of "
+                         f"{value:.6g}); the energy is probably too close to a separatrix")
+    return value
+
+
+def _orbit_integral(system, energy, parameter_values, q0, what: str) -> float:
+    """``J`` (what='action') or ``T`` (what='period') by quadrature, endpoint singularities removed."""
+    ev, kind, q1, q2, E = _one_degree(system, parameter_values, q0, energy)
+
+    def D(x):
+        a, b, v, _ = ev(x)
+        return a, b, max(4.0 * a * (E - v), 0.0)
+
+    if kind == "rotation":    # q increasing: q' = +sqrt(D), p = (-b + sqrt(D)) / (2a); smooth, periodic
+        if what == "action":
+            def f(x):
+                a, b, d = D(x)
+                return (-b + np.sqrt(d)) / (2 * a)
+            return _quad(f, q1, q2, "action") / (2 * np.pi)
+
+        def f(x):
+            return 1.0 / np.sqrt(D(x)[2])
+        return _quad(f, q1, q2, "period")
+    # libration: q = m - h cos(theta), theta in [0, pi]; D = (q - q1)(q2 - q) g(q) with g smooth
+    mid, half = 0.5 * (q1 + q2), 0.5 * (q2 - q1)
+    if what == "action":        # J = (1/2 pi) int (p+ - p-) dq = (1/2 pi) int sqrt(D)/a dq
+        def f(th):
+            a, b, d = D(mid - half * np.cos(th))
+            return np.sqrt(d) / a * half * np.sin(th)
+        return _quad(f, 0.0, np.pi, "action") / (2 * np.pi)
+
+    def f(th):                  # T = 2 int dq / sqrt(D)
+        d = D(mid - half * np.cos(th))[2]
+        return half * np.sin(th) / np.sqrt(d) if d > 0 else 0.0
+    return 2.0 * _quad(f, 0.0, np.pi, "period")
+
+
+def action_variable(system, energy, parameter_values=None, *, q0=None) -> float:
+    """The action ``J(E) = (1/2 pi) closed-integral p dq`` of a one-degree-of-freedom system, by quadrature.
+
+    ``J`` is the phase-space area enclosed by the orbit of energy ``E``, over ``2 pi``: for a
+    *libration* (``q`` swinging between turning points ``q_1 < q_2``, a closed curve) it is
+    ``(1/2 pi) int_{q_1}^{q_2} (p_+ - p_-) dq``; for a *rotation* (``q`` advancing by ``2 pi``,
+    as the pendulum going over the top) it is ``(1/2 pi) int_{q_*}^{q_* + 2 pi} p dq`` along the
+    branch on which ``q`` increases. Its derivative is the period: ``dJ/dE = T / (2 pi) =
+    1 / omega`` (see :func:`orbit_frequency`).
+
+    ``H`` must be quadratic in ``p``, ``H = a(q) p^2 + b(q) p + c(q)`` with ``a > 0`` (the
+    Hamiltonians of mechanics); then ``p_+- = (-b +- sqrt(D)) / (2 a)`` with
+    ``D = 4 a (E - V)``, ``V = c - b^2 / (4 a)``, and the turning points are the roots of
+    ``V(q) = E``. They are found by bisection to machine precision, and the square-root
+    singularities of the integrand at them are removed by the substitution
+    ``q = (q_1 + q_2)/2 - (q_2 - q_1)/2 cos(theta)`` before ``scipy.integrate.quad``
+    (relative accuracy about ``1e-10``, less within ``1e-6`` of the bottom of a well,
+    where ``E - V`` loses digits to rounding, and within about ``1e-7`` (relative) of a
+    separatrix energy, where the turning points sit where ``V'`` is small and the rounding of
+    ``E - V`` moves them: ``1e-6`` at ``1e-7`` below the pendulum's separatrix). ``H`` is taken as periodic in ``q`` when it takes
+    the same values at ``q`` and ``q + 2 pi`` at sample points; then an energy above every
+    barrier gives a rotation.
+
+    Parameters
+    ----------
+    system : HamiltonianSystem or NumericHamiltonianSystem
+        One degree of freedom, ``H(q, p)`` without explicit time dependence.
+    energy : float
+        The energy ``E`` (the value of ``H``), in J when ``H`` is.
+    parameter_values : dict, optional
+        Value of every parameter of ``H``, keyed by symbol or name (default: a
+        NumericHamiltonianSystem's own values; none for a Hamiltonian without parameters).
+    q0 : float, optional
+        A point of the orbit's well (where ``V(q0) < E``): it picks the well when ``V`` has
+        several. Default: the bottom of the well reached by descending ``V`` from ``q = 0``
+        (the minimum of the potential nearest 0 along its slope).
+
+    Returns
+    -------
+    float
+        ``J`` in the units of ``q`` times ``p`` (J s for an angle and its angular momentum;
+        positive).
+
+    Raises
+    ------
+    ValueError
+        If ``system`` has more than one degree of freedom, is not quadratic in ``p`` with
+        ``a > 0`` or depends on time; if ``energy`` is not finite, not above the bottom of the
+        well (no motion), on the separatrix, or gives no bounded motion (``q`` runs away, or
+        reaches a singularity of ``H`` before it turns); if ``q0`` is not finite or no motion
+        at that energy passes through it; or if a parameter value is missing or unknown.
+
+    Examples
+    --------
+    The harmonic oscillator ``H = p^2/(2m) + m w^2 q^2 / 2`` has ``J = E / w``; the pendulum
+    ``H = p^2/(2 m l^2) - m g l cos(q)`` just below the separatrix (``E = m g l``) has ``J``
+    close to ``8 sqrt(m^2 g l^3) / pi`` and just above it close to half of that:
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from mechanics import HamiltonianSystem
+    >>> from mechanics.hamiltonian import action_variable
+    >>> q, p, m, w = sp.symbols("q p m omega", positive=True)
+    >>> osc = HamiltonianSystem(p**2 / (2 * m) + m * w**2 * q**2 / 2, [q], [p])
+    >>> round(action_variable(osc, 3.0, {m: 2.0, w: 1.5}), 12)           # E / w = 3 / 1.5
+    2.0
+    >>> pend = HamiltonianSystem(p**2 / 2 - sp.cos(q), [q], [p])           # m = g = l = 1
+    >>> round(action_variable(pend, 0.999999) * np.pi / 8, 4), round(action_variable(pend, 1.000001) * np.pi / 4, 4)
+    (1.0, 1.0)
+    """
+    return _orbit_integral(system, energy, parameter_values, q0, "action")
+
+
+def orbit_frequency(system, energy, parameter_values=None, *, q0=None) -> float:
+    """The angular frequency ``omega(E) = 2 pi / T(E) = dE/dJ`` of a one-degree-of-freedom orbit, by quadrature.
+
+    The period is ``T = closed-integral dq / (dH/dp)``: for a libration between the turning
+    points ``q_1 < q_2``, ``T = 2 int_{q_1}^{q_2} dq / sqrt(D)`` (there and back); for a
+    rotation, the time for ``q`` to advance by ``2 pi``, ``T = int dq / sqrt(D)`` over one
+    period of ``q``, with ``D = 4 a (E - V)`` as in :func:`action_variable` (same
+    requirements on ``H``, the same choice of well and of the orbit's kind, the same
+    substitution at the turning points). ``omega`` is the rate of the angle variable conjugate
+    to the action: ``2 pi / T = dE/dJ``.
+
+    Parameters
+    ----------
+    system : HamiltonianSystem or NumericHamiltonianSystem
+        One degree of freedom, ``H(q, p)`` quadratic in ``p``, without explicit time dependence.
+    energy : float
+        The energy ``E``, in J when ``H`` is.
+    parameter_values : dict, optional
+        Value of every parameter of ``H``, keyed by symbol or name.
+    q0 : float, optional
+        A point of the orbit's well (default: the bottom of the well reached by descending
+        ``V`` from ``q = 0``).
+
+    Returns
+    -------
+    float
+        ``omega`` in rad/s (when ``H`` is in J and ``t`` in s).
+
+    Raises
+    ------
+    ValueError
+        As :func:`action_variable` (more than one degree of freedom, ``H`` not quadratic in
+        ``p``, an energy with no bounded motion or on the separatrix, a bad ``q0``), or if the
+        quadrature does not converge.
+
+    Examples
+    --------
+    The pendulum ``H = p^2/(2 m l^2) - m g l cos(q)`` with ``g/l = 4`` (``omega_0 = 2`` rad/s):
+    small swings at ``omega_0``, and 90 degree swings (``E = 0``, ``k = sin(45 deg)``) at
+    ``omega_0 pi / (2 K(k))``:
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from scipy.special import ellipk
+    >>> from mechanics import HamiltonianSystem
+    >>> from mechanics.hamiltonian import orbit_frequency
+    >>> q, p = sp.symbols("q p")
+    >>> pend = HamiltonianSystem(p**2 / 2 - 4 * sp.cos(q), [q], [p])
+    >>> round(orbit_frequency(pend, -4 + 1e-6), 6)
+    2.0
+    >>> bool(np.isclose(orbit_frequency(pend, 0.0), 2 * np.pi / (2 * ellipk(0.5)), rtol=1e-10))
+    True
+    """
+    return 2 * np.pi / _orbit_integral(system, energy, parameter_values, q0, "period")
