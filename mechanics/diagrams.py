@@ -40,7 +40,7 @@ __all__ = [
     "spring_mass", "simple_pendulum", "spherical_pendulum", "double_pendulum", "rigid_body_frames",
     "euler_angles_diagram", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box",
     "cartesian_pendulum_diagram", "bead_on_hoop_diagram", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
-    "poinsot_construction", "chapter_map", "bowl_particle",
+    "poinsot_construction", "chapter_map", "bowl_particle", "variable_length_pendulum_diagram",
 ]
 
 INK = "#1a1a1a"            # lines, bodies, masses
@@ -1701,3 +1701,61 @@ __getattr__ = _moved(__name__, {
     "cartesian_pendulum": (__name__, "cartesian_pendulum_diagram"),
     "bead_on_hoop": (__name__, "bead_on_hoop_diagram"),
 })
+
+
+def variable_length_pendulum_diagram(*, theta=0.45, l=1.0):
+    """A pendulum whose string is drawn up slowly through a hole in the ceiling: length ``l(t)``.
+
+    The bob hangs at ``(l sin(theta), -l cos(theta))`` below the hole (the pivot), ``theta``
+    measured from the downward vertical, positive anticlockwise, as in :func:`simple_pendulum`;
+    above the ceiling the string is pulled upwards (arrow ``\\dot l < 0``), so the length of the
+    swinging part changes with time while the bob swings. The chapter on canonical theory uses it
+    for the adiabatic invariant ``E / omega``.
+
+    Parameters
+    ----------
+    theta : float
+        Angle of the string from the downward vertical (rad), ``|theta| < pi/2``.
+    l : float
+        Length of the swinging part at the instant drawn (m), > 0.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$\\theta$``, ``$l(t)$``, ``$m$``, ``$m\\mathbf{g}$`` and ``pulled up slowly``;
+        gids ``"bob"`` (a Circle at the bob), ``"string"``, ``"pull"`` (the arrow above the hole).
+
+    Raises
+    ------
+    ValueError
+        If ``theta`` is not finite or not in ``(-pi/2, pi/2)``, or ``l`` is not positive.
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import variable_length_pendulum_diagram
+    >>> fig = variable_length_pendulum_diagram()
+    >>> print(*(t.get_text() for t in fig.axes[0].texts), sep=', ')  # the labels
+    $l(t)$, $\\theta$, $m$, $m\\mathbf{g}$, pulled up slowly
+    """
+    theta = in_range("theta", theta, -np.pi / 2 + 1e-9, np.pi / 2 - 1e-9)
+    l = positive("l", l)
+    s = _Sketch(size=(3.8, 4.4))
+    o = np.zeros(2)
+    bob = l * np.array([np.sin(theta), -np.cos(theta)])
+    s.pivot(o, width=0.9 * l, gid="ceiling")
+    s.dashed(o, o + np.array([0.0, -1.1 * l]))
+    s.line(o, bob, gid="string")
+    d = bob / l
+    n = np.array([-d[1], d[0]])
+    n = n * (np.sign(n @ np.array([1.0, 0.0])) or 1.0)
+    s.text(0.5 * bob + 0.16 * l * n, "$l(t)$")
+    if abs(theta) > 1e-3:
+        s.arc(o, 0.32 * l, -np.pi / 2, -np.pi / 2 + theta, label=r"$\theta$", gid="theta-arc")
+    s.mass(bob, r=0.065 * l, gid="bob")
+    s.text(bob + 0.17 * l * n + 0.05 * l * d, "$m$")
+    s.arrow(bob, bob + np.array([0, -0.42 * l]), color=FORCE, gid="weight")
+    s.text(bob + np.array([0.17 * l, -0.38 * l]), r"$m\mathbf{g}$", color=FORCE)
+    s.line(o, o + np.array([0.0, 0.25 * l]), gid="string-above")
+    s.arrow(o + np.array([0.0, 0.25 * l]), o + np.array([0.0, 0.5 * l]), color=MOTION, gid="pull")
+    s.text(o + np.array([0.5 * l, 0.42 * l]), "pulled up slowly", color=MOTION, size=FONT - 2)
+    return s.finish()

@@ -58,6 +58,7 @@ EXPECTED = {
     "poinsot_construction": {r"$\mathbf{L}$", r"$\boldsymbol{\omega}$", "$O$", r"$2T/|\mathbf{L}|$", "invariable plane",
                              "energy ellipsoid", "polhode"},
     "bowl_particle": {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"},
+    "variable_length_pendulum_diagram": {r"$\theta$", "$l(t)$", "$m$", r"$m\mathbf{g}$", "pulled up slowly"},
 }
 
 
@@ -244,6 +245,8 @@ def test_chapter_map_layers_and_reduction():
     (lambda: diagrams.poinsot_construction(omega0=(0, 0, 0)), "omega0"),
     (lambda: diagrams.poinsot_construction(I=(1, -2, 3)), "I2"),
     (lambda: diagrams.simple_pendulum(theta=float("nan")), "theta"),
+    (lambda: diagrams.variable_length_pendulum_diagram(theta=2.0), "theta"),
+    (lambda: diagrams.variable_length_pendulum_diagram(l=-1.0), "l"),
 ])
 def test_bad_input_is_a_value_error_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=name):
@@ -302,3 +305,14 @@ def test_diagrams_are_named_apart_from_the_physics_and_old_names_warn(old, new):
     assert alias is getattr(diagrams, new)
     with pytest.raises(AttributeError, match="no_such_diagram"):
         diagrams.no_such_diagram
+
+
+# -- the pendulum with a slowly changing length (chapter "Canonical transformations, action-angle variables") --
+def test_variable_length_pendulum_bob_and_pull():
+    theta, l = 0.45, 1.3
+    fig = diagrams.variable_length_pendulum_diagram(theta=theta, l=l)
+    np.testing.assert_allclose(centre(fig, "bob"), [l * np.sin(theta), -l * np.cos(theta)], atol=1e-12)
+    xs, ys = by_gid(fig, "string").get_data()
+    np.testing.assert_allclose([xs[0], ys[0]], [0.0, 0.0], atol=1e-12)     # the string leaves the hole
+    start, end = by_gid(fig, "pull")._posA_posB
+    assert end[1] > start[1] > 0 and start[0] == end[0] == 0.0               # pulled straight up
