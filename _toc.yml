@@ -26,6 +26,7 @@ parts:
       - file: book/03_1_spherical_pendulum
       - file: book/03_1b_rotating_frames
       - file: book/03_2_double_pendulum
+      - file: book/03_2b_canonical_theory
       - file: book/03_3_integrable_vs_chaotic
       - file: book/03_3b_driven_damped_pendulum
       - file: book/03_4_free_tops
