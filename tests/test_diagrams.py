@@ -62,6 +62,7 @@ EXPECTED = {
                            r"$q^* + \varepsilon\eta$"},
     "virtual_displacement_diagram": {"$m$", r"$\delta\mathbf{r}$", r"$\mathbf{C}$", r"$g(\mathbf{r}) = 0$",
                                      "tangent line", r"$\mathbf{C}\cdot\delta\mathbf{r} = 0$"},
+    "variable_length_pendulum_diagram": {r"$\theta$", "$l(t)$", "$m$", r"$m\mathbf{g}$", "pulled up slowly"},
 }
 
 
@@ -248,6 +249,8 @@ def test_chapter_map_layers_and_reduction():
     (lambda: diagrams.poinsot_construction(omega0=(0, 0, 0)), "omega0"),
     (lambda: diagrams.poinsot_construction(I=(1, -2, 3)), "I2"),
     (lambda: diagrams.simple_pendulum(theta=float("nan")), "theta"),
+    (lambda: diagrams.variable_length_pendulum_diagram(theta=2.0), "theta"),
+    (lambda: diagrams.variable_length_pendulum_diagram(l=-1.0), "l"),
     (lambda: diagrams.virtual_displacement_diagram(x=1.5), "x"),
     (lambda: diagrams.virtual_displacement_diagram(curvature=0.0), "curvature"),
     (lambda: diagrams.virtual_displacement_diagram(curvature=float("inf")), "curvature"),
@@ -379,3 +382,14 @@ def test_virtual_displacement_is_tangent_and_the_constraint_force_normal(x, curv
     assert gap < curvature * d**2                              # |curve - tangent| ~ k d^2 / 2
     geo = fig.geometry
     assert np.allclose(geo["point"], P) and np.isclose(geo["tangent"] @ geo["normal"], 0.0)
+
+
+# -- the pendulum with a slowly changing length (chapter "Canonical transformations, action-angle variables") --
+def test_variable_length_pendulum_bob_and_pull():
+    theta, l = 0.45, 1.3
+    fig = diagrams.variable_length_pendulum_diagram(theta=theta, l=l)
+    np.testing.assert_allclose(centre(fig, "bob"), [l * np.sin(theta), -l * np.cos(theta)], atol=1e-12)
+    xs, ys = by_gid(fig, "string").get_data()
+    np.testing.assert_allclose([xs[0], ys[0]], [0.0, 0.0], atol=1e-12)     # the string leaves the hole
+    start, end = by_gid(fig, "pull")._posA_posB
+    assert end[1] > start[1] > 0 and start[0] == end[0] == 0.0               # pulled straight up
