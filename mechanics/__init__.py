@@ -94,6 +94,10 @@ _SUBMODULE_OF = {
     "thin_hoop_inertia": "rigid_body",
     "HeavySymmetricTop": "tops",
     "free_symmetric_top_rates": "tops",
+    "OrbitalElements": "orbits",
+    "apsidal_angle": "orbits",
+    "measured_apsidal_angles": "orbits",
+    "orbital_elements": "orbits",
 }
 
 __all__ = [
@@ -171,11 +175,15 @@ __all__ = [
     "thin_hoop_inertia",
     "HeavySymmetricTop",
     "free_symmetric_top_rates",
+    "OrbitalElements",
+    "apsidal_angle",
+    "measured_apsidal_angles",
+    "orbital_elements",
 ]
 
 _SUBMODULES = ("action", "chaos", "constrained", "coordinates", "diagrams", "hamiltonian", "hoop", "inertia",
-               "integrate", "lagrangian", "listings", "measure", "noether", "oscillations", "pendulums", "plotting",
-               "poinsot", "rigid_body", "rotations", "simple_systems", "small_oscillations", "tops", "widgets")
+               "integrate", "lagrangian", "listings", "measure", "noether", "orbits", "oscillations", "pendulums",
+               "plotting", "poinsot", "rigid_body", "rotations", "simple_systems", "small_oscillations", "tops", "widgets")
 
 
 def __getattr__(name):
