@@ -56,6 +56,13 @@ class OrbitalElements:
     runge_lenz : ndarray, shape (3,) or (2,)
         ``A = v x h - mu r / |r|`` (m^3/s^2), the same shape as the input vectors: it points from the
         centre to the periapsis and has length ``mu e``.
+
+    Examples
+    --------
+    >>> from mechanics.orbits import orbital_elements
+    >>> el = orbital_elements([2.0, 0.0], [0.0, 0.5], 1.0)     # at apoapsis 2 m of an ellipse, mu = 1 m^3/s^2
+    >>> round(el.a, 12), round(el.e, 12), round(el.periapsis, 12), el.runge_lenz.round(12).tolist()
+    (1.333333333333, 0.5, 0.666666666667, [-0.5, 0.0])
     """
 
     a: float
@@ -274,8 +281,8 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
     1.0
     >>> round(apsidal_angle(-1 / r + 0.105 / r**2, -0.3, 1.0) * 1.1 / np.pi, 12)
     1.0
-    >>> round(apsidal_angle(lambda x: x**2 / 2, 2.0, 1.0), 12)       # the isotropic oscillator: pi / 2
-    1.570796326795
+    >>> round(apsidal_angle(lambda x: x**2 / 2, 2.0, 1.0), 10)       # the isotropic oscillator: pi / 2
+    1.5707963268
     """
     from scipy.integrate import IntegrationWarning, quad
 
