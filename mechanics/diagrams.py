@@ -40,7 +40,7 @@ __all__ = [
     "spring_mass", "simple_pendulum", "spherical_pendulum", "double_pendulum", "rigid_body_frames",
     "euler_angles_diagram", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box",
     "cartesian_pendulum_diagram", "bead_on_hoop_diagram", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
-    "poinsot_construction", "chapter_map", "bowl_particle",
+    "poinsot_construction", "chapter_map", "bowl_particle", "kepler_orbit_diagram",
 ]
 
 INK = "#1a1a1a"            # lines, bodies, masses
@@ -1690,6 +1690,109 @@ def bowl_particle(*, r=0.8, phi=0.9, a=1.0, rim=1.25, camera=(np.radians(28.0), 
            "$z = r^2/2a$", size=FONT - 1, ha="right")
     return s.finish()
 
+
+
+def kepler_orbit_diagram(*, e=0.55, phi=2.0, m1=3.0, m2=1.0):
+    """The two-body problem and its reduction: two bodies, then one body of reduced mass on a Kepler ellipse.
+
+    Left: the bodies ``m1`` and ``m2`` with their centre of mass ``CM`` and the relative position
+    ``r = r1 - r2`` (from ``m2`` to ``m1``); the bodies sit at ``m2 / (m1 + m2)`` and ``m1 / (m1 + m2)``
+    of ``r`` from ``CM``. Right: the reduced problem, a body of mass ``mu_red = m1 m2 / (m1 + m2)`` at
+    ``r`` from the centre of force ``F`` (a focus), on the ellipse ``r = p / (1 + e cos(phi))`` of
+    semi-major axis ``a = 1`` with the periapsis on the ``x`` axis; ``phi`` is the polar angle from the
+    periapsis, counterclockwise, the motion counterclockwise. The velocity ``v`` and the Runge-Lenz vector
+    ``A`` (towards the periapsis) are those that :func:`mechanics.orbits.orbital_elements` gives for the
+    drawn position and velocity (with ``mu = 1``).
+
+    Parameters
+    ----------
+    e : float
+        Eccentricity of the drawn ellipse, ``0.05 <= e <= 0.85``.
+    phi : float
+        Polar angle of the body from the periapsis (rad).
+    m1, m2 : float
+        The masses (kg), > 0; drawn with areas in proportion.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$m_1$``, ``$m_2$``, ``CM``, ``$\\mathbf{r}$``, ``$F$``, ``$\\varphi$``, ``$\\mu$``,
+        ``$\\mathbf{v}$``, ``$\\mathbf{A}$``, ``$a$``, ``periapsis``, ``apoapsis``. Gids: ``"body"`` (a
+        Circle at the body's position ``r (cos phi, sin phi)``, focus at the origin), ``"focus"``,
+        ``"orbit"``, ``"velocity"`` and ``"runge-lenz"`` (arrows from the body and from the focus),
+        ``"m1"``, ``"m2"``, ``"cm"``.
+
+    Raises
+    ------
+    ValueError
+        If ``e`` is outside ``[0.05, 0.85]``, ``phi`` is not finite, or a mass is not positive.
+
+    Examples
+    --------
+    >>> fig = kepler_orbit_diagram(e=0.5, phi=1.0)
+    >>> body = [c.center for c in fig.findobj(Circle) if c.get_gid() == "body"][0]
+    >>> r = 0.75 / (1 + 0.5 * np.cos(1.0))                          # p = a (1 - e^2) with a = 1
+    >>> bool(np.allclose(body, (r * np.cos(1.0), r * np.sin(1.0))))
+    True
+    """
+    from .orbits import orbital_elements
+
+    e = in_range("e", e, 0.05, 0.85)
+    phi = _angle("phi", phi)
+    m1 = positive("m1", m1)
+    m2 = positive("m2", m2)
+    s = _Sketch(size=(8.0, 3.6))
+    # -- the reduced problem, focus at the origin
+    a, p = 1.0, 1.0 - e ** 2
+    f = np.linspace(0.0, 2 * np.pi, 241)
+    rf = p / (1 + e * np.cos(f))
+    s.curve(np.column_stack([rf * np.cos(f), rf * np.sin(f)]), gid="orbit")
+    peri, apo = np.array([a * (1 - e), 0.0]), np.array([-a * (1 + e), 0.0])
+    s.dashed(apo, peri + np.array([0.25, 0.0]))
+    centre = np.array([-a * e, 0.0])
+    s.line(centre + np.array([0.0, -0.04]), centre + np.array([0.0, 0.04]), lw=0.9)
+    s.text(0.5 * (centre + apo) + np.array([0.0, 0.1]), "$a$", size=FONT - 1)
+    s.mass(peri, r=0.02, color=REF)
+    s.mass(apo, r=0.02, color=REF)
+    s.text(peri + np.array([0.06, -0.14]), "periapsis", size=FONT - 2, color=REF, ha="left")
+    s.text(apo + np.array([-0.06, -0.14]), "apoapsis", size=FONT - 2, color=REF, ha="right")
+    focus = np.zeros(2)
+    s.ax.add_patch(Circle((0.0, 0.0), 0.035, facecolor="white", edgecolor=INK, lw=1.2, zorder=6, gid="focus"))
+    s.text(np.array([0.02, 0.12]), "$F$")
+    r = p / (1 + e * np.cos(phi))
+    body = r * np.array([np.cos(phi), np.sin(phi)])
+    vel = np.array([-np.sin(phi), e + np.cos(phi)]) / np.sqrt(p)     # mu = 1: |h| = sqrt(p)
+    el = orbital_elements(body, vel, 1.0)
+    s.line(focus, body, lw=1.0, color=ANGLE, gid="radius")
+    s.text(0.5 * body + 0.1 * np.array([-np.sin(phi), np.cos(phi)]), r"$\mathbf{r}$", color=ANGLE)
+    s.arc(focus, 0.22, 0.0, phi, label=r"$\varphi$", gid="phi-arc", arrow=True)
+    s.mass(body, r=0.05, gid="body")
+    s.text(body + 0.13 * body / r + np.array([0.06, 0.0]), r"$\mu$")
+    v_dir = 0.45 * vel / np.linalg.norm(vel)
+    s.arrow(body, body + v_dir, color=MOTION, gid="velocity")
+    s.text(body + 1.22 * v_dir, r"$\mathbf{v}$", color=MOTION)
+    A = 0.6 * el.runge_lenz / np.linalg.norm(el.runge_lenz)
+    s.arrow(focus, A, color=FORCE, gid="runge-lenz")
+    s.text(A + np.array([0.0, 0.11]), r"$\mathbf{A}$", color=FORCE)
+    # -- the two bodies, to the left
+    x0 = -a * (1 + e) - 1.9
+    d = np.array([np.cos(2.4), np.sin(2.4)])                          # direction of r = r1 - r2
+    L = 1.3
+    cm = np.array([x0, 0.1])
+    b1 = cm + m2 / (m1 + m2) * L * d
+    b2 = cm - m1 / (m1 + m2) * L * d
+    size = 0.06 / np.sqrt(max(m1, m2))
+    s.mass(b1, r=size * np.sqrt(m1), gid="m1")
+    s.mass(b2, r=size * np.sqrt(m2), gid="m2")
+    s.text(b1 + np.array([0.0, 0.16]), "$m_1$")
+    s.text(b2 + np.array([0.0, -0.16]), "$m_2$")
+    s.arrow(b2 + 0.08 * d, b1 - 0.09 * d, color=ANGLE, lw=1.1, gid="relative")
+    n = np.array([-d[1], d[0]])
+    s.text(0.5 * (b1 + b2) + 0.17 * n - 0.2 * d, r"$\mathbf{r} = \mathbf{r}_1 - \mathbf{r}_2$", color=ANGLE,
+           size=FONT - 1)
+    s.ax.add_patch(Circle(tuple(cm), 0.04, facecolor="white", edgecolor=INK, lw=1.0, zorder=6, gid="cm"))
+    s.text(cm - 0.22 * n, "CM", size=FONT - 2)
+    return s.finish()
 
 
 # ============================================================================ old names

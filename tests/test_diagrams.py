@@ -58,6 +58,8 @@ EXPECTED = {
     "poinsot_construction": {r"$\mathbf{L}$", r"$\boldsymbol{\omega}$", "$O$", r"$2T/|\mathbf{L}|$", "invariable plane",
                              "energy ellipsoid", "polhode"},
     "bowl_particle": {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"},
+    "kepler_orbit_diagram": {"$m_1$", "$m_2$", "CM", r"$\mathbf{r}$", "$F$", r"$\varphi$", r"$\mu$", r"$\mathbf{v}$",
+                             r"$\mathbf{A}$", "$a$", "periapsis", "apoapsis"},
 }
 
 
@@ -302,3 +304,32 @@ def test_diagrams_are_named_apart_from_the_physics_and_old_names_warn(old, new):
     assert alias is getattr(diagrams, new)
     with pytest.raises(AttributeError, match="no_such_diagram"):
         diagrams.no_such_diagram
+
+
+# -- the Kepler problem (chapter "Central forces and the Kepler problem") ------------------------------
+@pytest.mark.parametrize("e, phi", [(0.55, 2.0), (0.2, -1.0), (0.8, 3.5)])
+def test_kepler_orbit_diagram_geometry(e, phi):
+    fig = diagrams.kepler_orbit_diagram(e=e, phi=phi, m1=2.0, m2=1.0)
+    p = 1 - e**2                                                # a = 1, focus at the origin, periapsis on +x
+    r = p / (1 + e * np.cos(phi))
+    body = centre(fig, "body")
+    assert np.allclose(body, r * np.array([np.cos(phi), np.sin(phi)]))
+    assert np.allclose(centre(fig, "focus"), 0.0)
+    # the Runge-Lenz arrow points from the focus at the periapsis (+x)
+    A = arrow_end(fig, "runge-lenz")
+    assert A[0] > 0 and abs(A[1]) < 1e-12
+    # the velocity is tangent to the ellipse, counterclockwise: along d/dphi of r(phi) (cos, sin)
+    v = arrow_end(fig, "velocity") - body
+    tangent = np.array([-np.sin(phi), e + np.cos(phi)])
+    assert abs(v[0] * tangent[1] - v[1] * tangent[0]) < 1e-9 and v @ tangent > 0
+    # m1 is drawn larger, and the centre of mass divides m2 -> m1 in the ratio m1 : m2
+    assert by_gid(fig, "m1").radius > by_gid(fig, "m2").radius
+    c1, c2, cm = centre(fig, "m1"), centre(fig, "m2"), centre(fig, "cm")
+    assert np.allclose(2.0 * (c1 - cm) + 1.0 * (c2 - cm), 0.0)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"e": 0.0}, "e"), ({"e": 0.95}, "e"), ({"phi": float("nan")}, "phi"),
+                                          ({"m1": 0.0}, "m1"), ({"m2": -1.0}, "m2")])
+def test_kepler_orbit_diagram_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        diagrams.kepler_orbit_diagram(**kwargs)
