@@ -153,7 +153,7 @@ def orbital_elements(r, v, mu) -> OrbitalElements:
 # --- the apsidal angle by quadrature -----------------------------------------------------------------
 
 #: Radii (m) searched for the turning points of the radial motion (a geometric grid).
-R_SEARCH = (1e-9, 1e9, 4001)
+R_SEARCH = (1e-15, 1e15, 6001)
 
 
 def _potential_function(potential) -> Callable[[np.ndarray], np.ndarray]:
@@ -185,48 +185,64 @@ def _potential_function(potential) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def _turning_radii(U, E, within):
-    """The turning points ``r1 < r2`` of the well of ``U_eff`` (with ``U_eff < E``) that holds the motion."""
+    """The turning points ``r1 < r2`` of the well of ``U_eff`` (where ``U_eff < E``) that holds the motion.
+
+    The wells are the intervals of a geometric grid of radii (``R_SEARCH``) where ``U_eff < E``, each
+    with its bottom refined (a narrow well between two grid points is found too); a well that reaches
+    an end of the grid is not a bound motion. The motion is the well around ``within`` if given, else
+    the bounded well with the lowest bottom.
+    """
     from scipy.optimize import brentq, minimize_scalar
 
     lo, hi, n = R_SEARCH
     grid = np.geomspace(lo, hi, n)
+    f = lambda x: float(U(np.array([x]))[0] - E)             # noqa: E731
     with np.errstate(all="ignore"):
         u = U(grid) - E
     u = np.where(np.isfinite(u), u, np.inf)
-    if within is None:
-        i = int(np.argmin(u))
-    else:
-        i = int(np.clip(np.searchsorted(grid, within), 1, n - 2))
-        i = i if u[i] <= u[i - 1] else i - 1
-    # refine the bottom of the well around grid point i
-    j0, j1 = max(i - 1, 0), min(i + 1, n - 1)
-    res = minimize_scalar(lambda x: float(U(np.array([x]))[0] - E), bounds=(grid[j0], grid[j1]), method="bounded",
-                          options={"xatol": 1e-14 * grid[j1]})
-    r_min, u_min = (float(res.x), float(res.fun)) if res.fun < u[i] else (float(grid[i]), float(u[i]))
     if within is not None:
-        w = float(U(np.array([within]))[0] - E)
-        if not w < 0:
+        if not f(within) < 0:
             raise ValueError(f"within = {within!r} m is not inside the motion (there U_eff >= energy)")
-        r_min, u_min = within, min(w, u_min)
-    scale = float(np.max(np.abs(U(np.array([r_min])))) + abs(E))
-    if not u_min < 0:
-        raise ValueError("energy is below the minimum of the effective potential: no motion"
-                         if u_min > PARABOLIC_TOL * scale else
-                         "energy is the minimum of the effective potential: the orbit is circular, it has no apsides")
-    if -u_min <= PARABOLIC_TOL * scale:
-        raise ValueError("energy is the minimum of the effective potential: the orbit is circular, it has no apsides")
-    k = int(np.searchsorted(grid, r_min))
-    above = np.flatnonzero(u[k:] > 0)
-    below = np.flatnonzero(u[:k] > 0)
-    if above.size == 0:
-        raise ValueError("the motion is unbound (U_eff < energy out to r = 1e9 m): no apoapsis")
-    if below.size == 0:
-        raise ValueError("the orbit falls into the centre (U_eff < energy down to r = 1e-9 m): no periapsis")
-    b = grid[k + above[0]]
-    a = grid[below[-1]]
-    f = lambda x: float(U(np.array([x]))[0] - E)
-    r1 = brentq(f, a, r_min, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=500)
-    r2 = brentq(f, r_min, b, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=500)
+        seeds = [(within, f(within))]
+    else:
+        i = np.flatnonzero((u[1:-1] <= u[:-2]) & (u[1:-1] <= u[2:])) + 1
+        seeds = []
+        for j in i:
+            res = minimize_scalar(f, bounds=(grid[j - 1], grid[j + 1]), method="bounded",
+                                  options={"xatol": 1e-14 * grid[j + 1]})
+            seeds.append((float(res.x), float(res.fun)) if res.fun < u[j] else (float(grid[j]), float(u[j])))
+        if u[0] < 0:
+            seeds.append((float(grid[0]), float(u[0])))
+    wells, reasons = {}, set()
+    for r_min, u_min in seeds:
+        scale = abs(E) + abs(f(r_min) + E)
+        if not u_min < -PARABOLIC_TOL * scale:
+            if u_min <= PARABOLIC_TOL * scale:
+                reasons.add("circular")
+            continue
+        k = int(np.searchsorted(grid, r_min))
+        above = np.flatnonzero(u[k:] > 0)
+        below = np.flatnonzero(u[:k] > 0)
+        if above.size == 0:
+            reasons.add("unbound")
+        elif below.size == 0:
+            reasons.add("centre")
+        else:
+            key = (int(below[-1]), int(k + above[0]))
+            wells[key] = min(wells.get(key, (np.inf, r_min)), (u_min, r_min))
+    if not wells:
+        if "unbound" in reasons:
+            raise ValueError(f"the motion is unbound (U_eff < energy out to r = {hi:g} m): no apoapsis")
+        if "centre" in reasons:
+            raise ValueError(f"the orbit falls into the centre (U_eff < energy down to r = {lo:g} m): no periapsis")
+        if "circular" in reasons:
+            raise ValueError("energy is the minimum of the effective potential: the orbit is circular, "
+                             "it has no apsides")
+        raise ValueError("energy is below the minimum of the effective potential: no motion")
+    (ia, ib), (_, r_min) = min(wells.items(), key=lambda kv: kv[1])
+    eps = np.finfo(float).eps
+    r1 = brentq(f, grid[ia], r_min, xtol=1e-300, rtol=4 * eps, maxiter=500)
+    r2 = brentq(f, r_min, grid[ib], xtol=1e-300, rtol=4 * eps, maxiter=500)
     return r1, r2
 
 
@@ -253,8 +269,10 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
         Mass of the orbiting body (kg); the reduced mass for a two-body problem.
     within : float, optional
         A radius (m) inside the motion (``U_eff < E``), to pick one well when ``U_eff`` has several;
-        by default the well holding the lowest ``U_eff`` on a geometric grid of radii from ``1e-9`` to
-        ``1e9`` m (``R_SEARCH``), where the turning points are looked for.
+        by default the bounded well (one with two turning points) with the lowest bottom, on a
+        geometric grid of radii from ``1e-15`` to ``1e15`` m (``R_SEARCH``), where the turning points
+        are looked for. So a potential that falls to the centre, like ``-k/r - beta/r^3``, still gives
+        the angle of its bounded orbits outside the barrier.
 
     Returns
     -------

@@ -255,3 +255,19 @@ def test_measured_angles_bad_input():
     centre = Trajectory(t=[0.0, 1.0], y=[[0.0, 1.0], [0.0, 1.0], [1.0, 1.0], [1.0, 1.0]])
     with pytest.raises(ValueError, match="centre"):
         measured_apsidal_angles(centre, coordinates="cartesian")
+
+
+def test_inverse_cube_attraction_first_order_precession():
+    """V = -k/r - beta/r^3 falls to the centre inside a barrier; its bounded orbits advance by
+    6 pi beta m^2 k / L^4 per radial period to first order (Mercury's form), to O(beta^2)."""
+    m, k, L = 1.0, 1.0, 1.2
+    deviations = []
+    for beta in (2e-4, 1e-4):
+        E = -0.3
+        advance = 2 * apsidal_angle(-k / R - beta / R**3, E, L, m) - 2 * math.pi
+        first = 6 * math.pi * beta * m**2 * k / L**4
+        deviations.append(advance / first - 1)
+    assert abs(deviations[0]) < 1e-2
+    assert 1.8 < deviations[0] / deviations[1] < 2.2               # the first-order error halves with beta
+    with pytest.raises(ValueError, match="within"):
+        apsidal_angle(-k / R - 1e-4 / R**3, -0.3, L, m, within=1e-3)    # inside the barrier: falls in
