@@ -23,6 +23,7 @@ parts:
   - caption: Applications
     numbered: true
     chapters:
+      - file: book/03_0_central_forces
       - file: book/03_1_spherical_pendulum
       - file: book/03_1b_rotating_frames
       - file: book/03_2_double_pendulum
