@@ -34,9 +34,11 @@ __all__ = ["OrbitalElements", "orbital_elements", "apsidal_angle", "measured_aps
 PARABOLIC_TOL = 1e-12
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OrbitalElements:
     """The Kepler conic through one state, per unit mass of the orbiting body.
+
+    An immutable record (its vectors are read-only arrays); compare two by their fields.
 
     Attributes
     ----------
@@ -146,6 +148,9 @@ def orbital_elements(r, v, mu) -> OrbitalElements:
         a = -mu / (2 * energy)
         e = float(np.linalg.norm(A3)) / mu
         period = 2 * math.pi * math.sqrt(a ** 3 / mu) if energy < 0 else math.inf
+    h.setflags(write=False)
+    A = A.copy()
+    A.setflags(write=False)
     return OrbitalElements(a=float(a), e=float(e), energy=energy, angular_momentum=h, period=float(period),
                            periapsis=h2 / (mu * (1 + e)), runge_lenz=A)
 

@@ -32,6 +32,8 @@ def test_circular_orbit():
     assert el.periapsis == pytest.approx(a, rel=1e-12)
     np.testing.assert_allclose(el.angular_momentum, [0.0, 0.0, a * v], rtol=1e-14)
     assert np.linalg.norm(el.runge_lenz) < 1e-12 * mu
+    with pytest.raises(ValueError):                          # read-only vectors: the record stays as computed
+        el.angular_momentum[2] = 0.0
 
 
 def test_ellipse_from_periapsis_by_hand():
