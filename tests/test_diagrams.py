@@ -63,6 +63,8 @@ EXPECTED = {
     "virtual_displacement_diagram": {"$m$", r"$\delta\mathbf{r}$", r"$\mathbf{C}$", r"$g(\mathbf{r}) = 0$",
                                      "tangent line", r"$\mathbf{C}\cdot\delta\mathbf{r} = 0$"},
     "variable_length_pendulum_diagram": {r"$\theta$", "$l(t)$", "$m$", r"$m\mathbf{g}$", "pulled up slowly"},
+    "kepler_orbit_diagram": {"$m_1$", "$m_2$", "CM", r"$\mathbf{r}$", "$F$", r"$\varphi$", r"$\mu$", r"$\mathbf{v}$",
+                             r"$\mathbf{A}$", "$a$", "periapsis", "apoapsis"},
 }
 
 
@@ -393,3 +395,32 @@ def test_variable_length_pendulum_bob_and_pull():
     np.testing.assert_allclose([xs[0], ys[0]], [0.0, 0.0], atol=1e-12)     # the string leaves the hole
     start, end = by_gid(fig, "pull")._posA_posB
     assert end[1] > start[1] > 0 and start[0] == end[0] == 0.0               # pulled straight up
+
+
+# -- the Kepler problem (chapter "Central forces and the Kepler problem") ------------------------------
+@pytest.mark.parametrize("e, phi", [(0.55, 2.0), (0.2, -1.0), (0.8, 3.5)])
+def test_kepler_orbit_diagram_geometry(e, phi):
+    fig = diagrams.kepler_orbit_diagram(e=e, phi=phi, m1=2.0, m2=1.0)
+    p = 1 - e**2                                                # a = 1, focus at the origin, periapsis on +x
+    r = p / (1 + e * np.cos(phi))
+    body = centre(fig, "body")
+    assert np.allclose(body, r * np.array([np.cos(phi), np.sin(phi)]))
+    assert np.allclose(centre(fig, "focus"), 0.0)
+    # the Runge-Lenz arrow points from the focus at the periapsis (+x)
+    A = arrow_end(fig, "runge-lenz")
+    assert A[0] > 0 and abs(A[1]) < 1e-12
+    # the velocity is tangent to the ellipse, counterclockwise: along d/dphi of r(phi) (cos, sin)
+    v = arrow_end(fig, "velocity") - body
+    tangent = np.array([-np.sin(phi), e + np.cos(phi)])
+    assert abs(v[0] * tangent[1] - v[1] * tangent[0]) < 1e-9 and v @ tangent > 0
+    # m1 is drawn larger, and the centre of mass divides m2 -> m1 in the ratio m1 : m2
+    assert by_gid(fig, "m1").radius > by_gid(fig, "m2").radius
+    c1, c2, cm = centre(fig, "m1"), centre(fig, "m2"), centre(fig, "cm")
+    assert np.allclose(2.0 * (c1 - cm) + 1.0 * (c2 - cm), 0.0)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"e": 0.0}, "e"), ({"e": 0.95}, "e"), ({"phi": float("nan")}, "phi"),
+                                          ({"m1": 0.0}, "m1"), ({"m2": -1.0}, "m2")])
+def test_kepler_orbit_diagram_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        diagrams.kepler_orbit_diagram(**kwargs)
