@@ -835,7 +835,13 @@ def is_canonical(Q, P, coordinates, momenta) -> bool:
         if d == 0:
             return True
         d = sp.simplify(d)
-        return d == 0 or vanishes_identically(d, signed=qs + ps)
+        if d == 0:
+            return True
+        try:
+            return vanishes_identically(d, signed=qs + ps)
+        except Exception as exc:   # an expression the numeric test cannot evaluate (Piecewise, DiracDelta, ...)
+            raise ValueError(f"Q, P: cannot decide whether the bracket minus its canonical value, {d}, vanishes: "
+                             "sympy.simplify leaves it nonzero and it cannot be evaluated at sample points") from exc
 
     for i in range(n):
         for j in range(n):
@@ -1009,7 +1015,9 @@ def _one_degree(system, parameter_values, q0, energy):
                         lo = mid
                     else:
                         hi = mid
-                if E - V(lo) > 1e-6 * (E - V(qs)):
+                # a turning point has V(hi) >= E, finite; a non-finite V(hi) with E - V(lo) still large
+                # is a singularity (or the edge of H's domain) reached before the motion turns
+                if not np.isfinite(V(hi)) and E - V(lo) > 1e-6 * (E - V(qs)):
                     raise ValueError(f"energy {E!r}: the motion reaches q = {hi:.6g}, where H is singular, before "
                                      "it turns: no bounded motion")
                 return lo
@@ -1017,6 +1025,12 @@ def _one_degree(system, parameter_values, q0, energy):
         raise ValueError(f"energy {E!r}: q runs away to {'+' if direction > 0 else '-'}infinity (no turning point): "
                          "there is no bounded motion at this energy")
 
+    depth, scale = E - V(qs), max(abs(E), abs(V(qs)))
+    if q0 is None and depth < 1e-8 * scale:          # qs is the bottom of the well
+        raise ValueError(f"energy {E!r} is within {depth:.2g} of the bottom of the well (min H = {V(qs)!r}), "
+                         "less than 1e-8 of |H| there: E - H loses its digits to rounding; use the "
+                         "small-oscillation values J = (E - min H) / omega, omega the frequency of small "
+                         "oscillations")
     q1, q2 = turning_point(-1.0), turning_point(+1.0)
     _positive_kinetic(ev, q1)
     _positive_kinetic(ev, q2)
@@ -1031,7 +1045,7 @@ def _quad(f, a, b, what):
                          "turning points (no bounded motion)")
     if err > 1e-5 * abs(value):
         raise ValueError(f"energy: the quadrature of the {what} does not converge (estimated error {err:.2g} of "
-                         f"{value:.6g}); the energy is probably too close to a separatrix")
+                         f"{value:.6g}); the energy is probably too close to a separatrix or to the bottom of a well")
     return value
 
 
@@ -1083,8 +1097,10 @@ def action_variable(system, energy, parameter_values=None, *, q0=None) -> float:
     ``V(q) = E``. They are found by bisection to machine precision, and the square-root
     singularities of the integrand at them are removed by the substitution
     ``q = (q_1 + q_2)/2 - (q_2 - q_1)/2 cos(theta)`` before ``scipy.integrate.quad``
-    (relative accuracy about ``1e-10``, less within ``1e-6`` of the bottom of a well,
-    where ``E - V`` loses digits to rounding, and within about ``1e-7`` (relative) of a
+    (relative accuracy about ``1e-10``; less close to the bottom of a well, where ``E - V``
+    loses digits to rounding: for the frequency up to about ``1e-5`` at ``E - min H = 1e-6 |H|``
+    and ``1e-4`` at ``1e-8 |H|``, below which, with the default ``q0``, a ``ValueError``
+    asks for the small-oscillation values; and within about ``1e-7`` (relative) of a
     separatrix energy, where the turning points sit where ``V'`` is small and the rounding of
     ``E - V`` moves them: ``1e-6`` at ``1e-7`` below the pendulum's separatrix). ``H`` is taken as periodic in ``q`` when it takes
     the same values at ``q`` and ``q + 2 pi`` at sample points; then an energy above every
@@ -1116,7 +1132,8 @@ def action_variable(system, energy, parameter_values=None, *, q0=None) -> float:
         If ``system`` has more than one degree of freedom, is not quadratic in ``p`` with
         ``a > 0`` or depends on time; if ``energy`` is not finite, not above the bottom of the
         well (no motion), on the separatrix, or gives no bounded motion (``q`` runs away, or
-        reaches a singularity of ``H`` before it turns); if ``q0`` is not finite or no motion
+        reaches a singularity of ``H`` before it turns) or lies within ``1e-8 |H|`` of the bottom
+        of the well (default ``q0``); if ``q0`` is not finite or no motion
         at that energy passes through it; or if a parameter value is missing or unknown.
 
     Examples

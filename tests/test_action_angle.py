@@ -269,6 +269,27 @@ def test_action_variable_bad_input():
         action_variable(HamiltonianSystem(-p ** 2 / 2 - q ** 2 / 2, [q], [p]), -1.0, q0=0.5)
 
 
+def test_is_canonical_undecidable_bracket_is_a_clear_error():
+    # Abs and sign: {Q, P} = sign(q)^2, which simplify leaves and the numeric test cannot evaluate
+    with pytest.raises(ValueError, match="cannot decide whether the bracket"):
+        is_canonical(sp.Abs(q), p * sp.sign(q), [q], [p])
+
+
+def test_energy_at_the_bottom_of_a_well_within_rounding():
+    pend = HamiltonianSystem(p ** 2 / 2 - sp.cos(q), [q], [p])          # min H = -1, omega_0 = 1
+    k2 = 0.5e-7                                                          # E = -1 + 1e-7
+    assert orbit_frequency(pend, -1 + 1e-7) == pytest.approx(np.pi / (2 * ellipk(k2)), rel=1e-4)
+    assert action_variable(pend, -1 + 1e-7) == pytest.approx(
+        8 / np.pi * (ellipe(k2) - (1 - k2) * ellipk(k2)), rel=1e-6)
+    for E in (-1 + 1e-10, -1 + 1e-12):                                  # E - H is rounding noise there
+        with pytest.raises(ValueError, match="bottom of the well"):
+            action_variable(pend, E)
+        with pytest.raises(ValueError, match="bottom of the well"):
+            orbit_frequency(pend, E)
+    osc = HamiltonianSystem(p ** 2 / 2 + q ** 2 / 2, [q], [p])           # min H = 0: no rounding, any E > 0
+    assert action_variable(osc, 1e-14) == pytest.approx(1e-14, rel=1e-10)
+
+
 def test_no_bounded_motion():
     # the inverted oscillator: V = -q^2/2 has no minimum
     with pytest.raises(ValueError, match="no minimum"):
