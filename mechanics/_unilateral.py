@@ -40,18 +40,22 @@ _REDUCED_NUMERIC = weakref.WeakKeyDictionary()  # NumericLagrangianSystem -> {ke
 
 
 def reduced_system(system, kept: tuple):
-    """``system`` with only the constraints ``kept`` (indices into ``system.constraints``).
+    """``system`` with only the constraints ``kept`` (indices into ``system.multipliers``: the
+    holonomic constraints ``system.constraints`` first, then the velocity constraints).
 
     The same Lagrangian, dissipation and forces; the kept one-sided constraints stay one-sided.
     Built once per set and cached while ``system`` lives.
     """
-    if kept == tuple(range(len(system.constraints))):
+    if kept == tuple(range(len(system.multipliers))):
         return system
     cache = _REDUCED.setdefault(system, {})
     if kept not in cache:
+        mh = len(system.constraints)
         constraints = [sp.Ge(system.constraints[j], 0, evaluate=False) if j in system.unilateral
-                       else system.constraints[j] for j in kept]
+                       else system.constraints[j] for j in kept if j < mh]
+        velocity = [system.velocity_constraints[j - mh] for j in kept if j >= mh]
         cache[kept] = type(system)(system.L, system.coordinates, system.t, constraints=constraints,
+                                   velocity_constraints=velocity,
                                    dissipation=system.dissipation, forces=system.forces or None)
     return cache[kept]
 
@@ -119,7 +123,18 @@ def _initial_active(numeric, t0, y0) -> list:
     g, gd = numeric.constraint_residual(np.array(t0), y0)
     tol_g, tol_gd = _tolerances(numeric, y0)
     active = []
+    mh = len(system.constraints)
+    for k in range(mh, numeric.m):  # velocity constraints: always equations
+        if abs(gd[k]) > tol_gd:
+            raise ValueError(
+                f"y0 violates the constraints: velocity constraint {k - mh + 1}, "
+                f"{system.velocity_constraints[k - mh]} = 0, has the residual a.q' + b = {gd[k]:.3g} "
+                f"(allowed {tol_gd:.1e}); start on the constraint surface "
+                "(NumericLagrangianSystem.consistent_state projects a state)")
     for k in range(numeric.m):
+        if k >= mh:
+            active.append(k)
+            continue
         expr = system.constraints[k]
         if k not in system.unilateral:
             if abs(g[k]) > tol_g or abs(gd[k]) > tol_gd:

@@ -271,7 +271,8 @@ class LagrangianSystem:
     True
     """
 
-    def __init__(self, L, coordinates, t, *, constraints=(), dissipation=0, forces=None):
+    def __init__(self, L, coordinates, t, *, constraints=(), velocity_constraints=(), dissipation=0,
+                 forces=None):
         self.t = t
         self.coordinates = _check_coordinates(coordinates, t)
         self.L = _check_lagrangian(L, self.coordinates, t, strict=True)
@@ -282,11 +283,13 @@ class LagrangianSystem:
         self._sym = {**dict(zip(self.velocities, self._u)), **dict(zip(self.coordinates, self._q))}
         self._unsym = {**dict(zip(self._q, self.coordinates)), **dict(zip(self._u, self.velocities))}
         self.constraints = self._check_constraints(constraints)
+        self.velocity_constraints = self._check_velocity_constraints(velocity_constraints)
         self.dissipation = self._check_dissipation(dissipation)
         self.forces = self._check_forces(forces)
-        self.multipliers = [sp.Function(f"lambda_{k + 1}")(t) for k in range(len(self.constraints))]
+        self.multipliers = ([sp.Function(f"lambda_{k + 1}")(t) for k in range(len(self.constraints))]
+                            + [sp.Function(f"mu_{j + 1}")(t) for j in range(len(self.velocity_constraints))])
         self._check_regular()
-        if self.constraints:
+        if self.constraints or self.velocity_constraints:
             self._check_constraint_rank()
         if self.dissipation != 0:
             self._check_dissipation_sign()
@@ -339,6 +342,53 @@ class LagrangianSystem:
                              "freedom of motion; there must be fewer constraints than coordinates")
         return out
 
+    def _check_velocity_constraints(self, constraints) -> list:
+        """The velocity constraints ``c_j = a_j(q, t) . q' + b_j(q, t)`` (``c_j = 0``), checked.
+
+        Each must be a sympy expression (or ``Eq(lhs, rhs)``, meaning ``lhs - rhs = 0``) in the
+        coordinates, their velocities, ``t`` and parameters, involve the velocities and be
+        linear in them (``d^2 c_j / dq'_i dq'_k = 0``). One that happens to be integrable (the
+        time derivative of a holonomic constraint) is accepted and treated the same way.
+        """
+        if constraints is None:
+            return []
+        if isinstance(constraints, (sp.Basic, int, float)):
+            constraints = [constraints]
+        out = []
+        u = set(self._u)
+        for j, c in enumerate(constraints):
+            name = f"velocity constraint {j + 1}"
+            if isinstance(c, (bool, sp.logic.boolalg.BooleanAtom)):
+                raise ValueError(f"{name} is {c!r}, a truth value; give a(q, t) . q' + b(q, t) = 0 as an "
+                                 "expression or Eq in the velocities")
+            if isinstance(c, sp.Equality):
+                c = c.lhs - c.rhs
+            elif isinstance(c, sp.core.relational.Relational):
+                raise ValueError(f"{name}, {c}, is not an equation; a velocity constraint is "
+                                 "a(q, t) . q' + b(q, t) = 0 (an expression or Eq); inequalities on the "
+                                 "velocities are not supported")
+            c = _check_lagrangian(c, self.coordinates, self.t, strict=True, name=name)
+            cs = self._to_symbols(c)
+            if not cs.free_symbols & u:
+                raise ValueError(
+                    f"{name}, {c} = 0, does not involve the velocities "
+                    f"{[str(v) for v in self.velocities]}: a condition on the coordinates alone is "
+                    "holonomic; give it in constraints=")
+            for ui in self._u:
+                ai = sp.diff(cs, ui)
+                if not ai.free_symbols & u:
+                    continue
+                for uk in self._u:
+                    d2 = sp.diff(ai, uk)
+                    if d2 != 0 and sp.expand(d2) != 0 and not self._identically_zero(d2):
+                        raise ValueError(
+                            f"{name}, {c} = 0, is not linear in the velocities (its second derivative "
+                            f"with respect to {self._from_symbols(ui)} and {self._from_symbols(uk)} is "
+                            f"{self._from_symbols(d2)}); only constraints a(q, t) . q' + b(q, t) = 0 "
+                            "are supported")
+            out.append(c)
+        return out
+
     def _check_dissipation(self, R):
         R = _check_lagrangian(R, self.coordinates, self.t, strict=True, name="dissipation")
         return R
@@ -363,8 +413,15 @@ class LagrangianSystem:
         return out
 
     def _check_constraint_rank(self):
-        """Raise ValueError if the constraint Jacobian is rank deficient at generic points."""
-        G = self._G_sym
+        """Raise ValueError if the constraints are too many or their matrix is rank deficient at
+        generic points (the rows ``dg_k/dq`` of the holonomic ones and ``a_j`` of the velocity ones)."""
+        m = len(self.multipliers)
+        if m >= len(self.coordinates):
+            raise ValueError(
+                f"{len(self.constraints)} constraints and {len(self.velocity_constraints)} velocity "
+                f"constraints on {len(self.coordinates)} coordinates leave no freedom of motion; there must "
+                "be fewer constraints than coordinates")
+        G = self._W_sym
         free = sorted(G.free_symbols, key=str)
         f = sp.lambdify(free, G, modules="numpy")
         rng = np.random.default_rng(20240608)
@@ -377,8 +434,9 @@ class LagrangianSystem:
                 ranks.append(np.linalg.matrix_rank(Gn, tol=1e-10 * max(1.0, np.abs(Gn).max())))
         if ranks and max(ranks) < m:
             raise ValueError(
-                f"the {m} constraints are not independent: their Jacobian dg_k/dq_i has rank "
-                f"{max(ranks)} < {m} (remove the redundant ones)")
+                f"the {m} constraints are not independent: their matrix (rows dg_k/dq_i, then the "
+                f"velocity coefficients a_j) has rank {max(ranks)} < {m} (remove the redundant ones; "
+                "a velocity constraint that is the time derivative of a holonomic one is redundant)")
 
     def _check_dissipation_sign(self, values: dict | None = None):
         """Raise ValueError if ``R < 0`` at one of 200 sample states.
@@ -468,24 +526,71 @@ class LagrangianSystem:
         return self._G_sym * sp.Matrix(self._u) + sp.diff(self._g_sym, self.t)
 
     @cached_property
+    def _c_sym(self) -> sp.Matrix:
+        """The velocity constraints ``c_j = a_j . u + b_j`` (plain symbols), a column."""
+        return sp.Matrix([self._to_symbols(c) for c in self.velocity_constraints])
+
+    @cached_property
+    def _a_sym(self) -> sp.Matrix:
+        """``a`` with ``a_ji = dc_j/dq'_i`` (depends on ``q`` and ``t`` only)."""
+        return self._c_sym.jacobian(sp.Matrix(self._u))
+
+    @cached_property
+    def _b_sym(self) -> sp.Matrix:
+        """``b_j = c_j`` at zero velocities."""
+        return self._c_sym.xreplace({u: 0 for u in self._u})
+
+    @cached_property
+    def _W_sym(self) -> sp.Matrix:
+        """All constraint rows: ``dg_k/dq`` of the holonomic constraints, then ``a_j`` (``(m, n)``).
+
+        The generalised constraint force is ``W^T (lambda, mu)``, and every constraint holds at
+        the velocity level as ``W q' + w = 0`` (:attr:`_vres_sym`)."""
+        n = len(self._q)
+        rows = [self._G_sym] if self.constraints else []
+        if self.velocity_constraints:
+            rows.append(self._a_sym)
+        return sp.Matrix.vstack(*rows) if rows else sp.zeros(0, n)
+
+    @cached_property
+    def _vres_sym(self) -> sp.Matrix:
+        """Velocity-level residuals ``(g', c)`` of every constraint (holonomic first), a column."""
+        rows = [self._gdot_sym] if self.constraints else []
+        if self.velocity_constraints:
+            rows.append(self._c_sym)
+        return sp.Matrix.vstack(*rows) if rows else sp.zeros(0, 1)
+
+    @cached_property
+    def _cgamma_sym(self) -> sp.Matrix:
+        """``gamma_c`` with ``a q'' = gamma_c`` (the velocity constraints differentiated once in time)."""
+        c = self._c_sym
+        return -(c.jacobian(sp.Matrix(self._q)) * sp.Matrix(self._u) + sp.diff(c, self.t))
+
+    @cached_property
     def _gamma_sym(self) -> sp.Matrix:
         """``gamma`` with ``G q'' = gamma`` (the constraints differentiated twice in time)."""
         gd = self._gdot_sym
         return -(gd.jacobian(sp.Matrix(self._q)) * sp.Matrix(self._u) + sp.diff(gd, self.t))
 
     def _augmented_sym(self, alpha=0):
-        """``(A, b)`` with ``A (q'', lambda) = b``: ``[[M, -G^T], [G, 0]]`` and
-        ``(F, gamma - 2 alpha g' - alpha^2 g)`` (Baumgarte stabilisation with rate ``alpha``)."""
+        """``(A, b)`` with ``A (q'', lambda, mu) = b``: ``[[M, -W^T], [W, 0]]`` and
+        ``(F, gamma - 2 alpha g' - alpha^2 g, gamma_c - alpha c)`` (Baumgarte stabilisation with
+        rate ``alpha``: ``g'' + 2 alpha g' + alpha^2 g = 0`` for a holonomic constraint,
+        ``c' + alpha c = 0`` for a velocity constraint ``c = a . q' + b``)."""
         M, F = self._mass_sym, self._force_sym
-        if not self.constraints:
+        if not self.multipliers:
             return M, F
-        G, m, n = self._G_sym, len(self.constraints), len(self._q)
+        W, m, n = self._W_sym, len(self.multipliers), len(self._q)
         A = sp.zeros(n + m, n + m)
         A[:n, :n] = M
-        A[:n, n:] = -G.T
-        A[n:, :n] = G
-        b = sp.Matrix.vstack(F, self._gamma_sym - 2 * alpha * self._gdot_sym - alpha ** 2 * self._g_sym)
-        return A, b
+        A[:n, n:] = -W.T
+        A[n:, :n] = W
+        rows = [F]
+        if self.constraints:
+            rows.append(self._gamma_sym - 2 * alpha * self._gdot_sym - alpha ** 2 * self._g_sym)
+        if self.velocity_constraints:
+            rows.append(self._cgamma_sym - alpha * self._c_sym)
+        return A, sp.Matrix.vstack(*rows)
 
     def _check_regular(self):
         """Raise ValueError if the mass matrix is singular at generic points.
@@ -523,14 +628,16 @@ class LagrangianSystem:
         followed by ``g_k = 0``.
         """
         base = euler_lagrange(self.L, self.coordinates, self.t)
-        if not self.constraints and self.dissipation == 0 and not self.forces:
+        if not self.multipliers and self.dissipation == 0 and not self.forces:
             return base
         out = []
+        mh = len(self.constraints)
         for i, (eq, q, v) in enumerate(zip(base, self.coordinates, self.velocities)):
             extra = sp.diff(self.dissipation, v) - self.forces.get(q, 0)
             extra -= sum(lam * sp.diff(g, q) for lam, g in zip(self.multipliers, self.constraints))
+            extra -= sum(mu * sp.diff(c, v) for mu, c in zip(self.multipliers[mh:], self.velocity_constraints))
             out.append(sp.Eq(eq.lhs + extra, 0) if extra != 0 else eq)
-        return out + [sp.Eq(g, 0) for g in self.constraints]
+        return out + [sp.Eq(g, 0) for g in self.constraints] + [sp.Eq(c, 0) for c in self.velocity_constraints]
 
     @cached_property
     def mass_matrix(self) -> sp.Matrix:
@@ -714,6 +821,9 @@ class LagrangianSystem:
             rate -= self._from_symbols(sp.diff(self._L_sym, self.t))
         for lam, g in zip(self.multipliers, self._g_sym):
             rate -= lam * self._from_symbols(sp.diff(g, self.t))
+        mh = len(self.constraints)
+        for mu, b in zip(self.multipliers[mh:], self._b_sym if self.velocity_constraints else []):
+            rate -= mu * self._from_symbols(b)
         return rate
 
     @property
@@ -723,6 +833,8 @@ class LagrangianSystem:
         syms = set(self._L_sym.free_symbols) | self._R_sym.free_symbols
         for g in self._g_sym:
             syms |= g.free_symbols
+        for c in (self._c_sym if self.velocity_constraints else []):
+            syms |= c.free_symbols
         for Q in self._Q_sym:
             syms |= Q.free_symbols
         return syms - set(self._q) - set(self._u) - {self.t}
@@ -867,6 +979,10 @@ class LagrangianSystem:
             if g.free_symbols & elim:
                 raise ValueError(f"constraint {k + 1}, {self.constraints[k]} = 0, involves an eliminated "
                                  "coordinate: its momentum is not conserved")
+        for j, c in enumerate(self.velocity_constraints):
+            if self._to_symbols(c).free_symbols & elim:
+                raise ValueError(f"velocity constraint {j + 1}, {c} = 0, involves an eliminated coordinate "
+                                 "or its velocity: its momentum is not conserved")
         if self._R_sym.free_symbols & elim:
             raise ValueError(f"the dissipation function {self.dissipation} involves an eliminated coordinate "
                              "or its velocity: its momentum is not conserved")
@@ -895,6 +1011,7 @@ class LagrangianSystem:
         reduced = _tidy(sp.together(reduced)).xreplace(dict(zip(p_syms, [values[q] for q in cyc])))
         keep = [q for q in self.coordinates if q not in values]
         return LagrangianSystem(self._from_symbols(reduced), keep, self.t, constraints=self.constraints,
+                                velocity_constraints=self.velocity_constraints,
                                 dissipation=self.dissipation, forces=self.forces or None)
 
     # -- numeric -----------------------------------------------------------------------------
@@ -954,6 +1071,8 @@ class LagrangianSystem:
     def __repr__(self) -> str:
         names = ", ".join(str(q.func) for q in self.coordinates)
         extra = f", constraints={len(self.constraints)}" if self.constraints else ""
+        if self.velocity_constraints:
+            extra += f", velocity_constraints={len(self.velocity_constraints)}"
         return f"LagrangianSystem(coordinates=[{names}]{extra})"
 
 
@@ -1018,7 +1137,8 @@ class NumericLagrangianSystem:
             raise ValueError(f"_reference must be 'plain' or 'numpy', got {_reference!r}")
         self.system = system
         self.n = n = len(system.coordinates)
-        self.m = len(system.constraints)
+        self.m = len(system.multipliers)
+        self._mh = len(system.constraints)  # the first _mh of the m constraints are holonomic
         self.baumgarte = finite("baumgarte", baumgarte)
         if self.baumgarte < 0:
             raise ValueError(f"baumgarte must be >= 0 (a rate in 1/s), got {baumgarte!r}")
@@ -1351,35 +1471,61 @@ class NumericLagrangianSystem:
         return out[:, 0] if single else out
 
     def constraint_residual(self, trajectory, y=None) -> tuple:
-        """``(g, g')`` at every sample, each of shape ``(m, N)``: how far the states are from the
-        constraint surface (zero for an exact motion)."""
+        """How far the states are from satisfying the constraints (zero for an exact motion).
+
+        Pass a :class:`~mechanics.Trajectory` (or times and states). Returns ``(g, w)``: ``g`` of
+        shape ``(m_h, N)``, the holonomic constraints ``g_k`` (``m_h = len(system.constraints)``;
+        no rows without holonomic constraints), and ``w`` of shape ``(m, N)``, the velocity-level
+        residual of every constraint: ``dg_k/dt`` for the holonomic ones, then
+        ``c_j = a_j . q' + b_j`` for the velocity constraints (``system.velocity_constraints``).
+        Without velocity constraints this is ``(g, g')``, each ``(m, N)``. For one state,
+        shapes ``(m_h,)`` and ``(m,)``.
+
+        Examples
+        --------
+        A skate (knife edge) at ``(x, y)`` heading ``phi`` may move only along its blade,
+        ``-sin(phi) x' + cos(phi) y' = 0``; moving sideways at 1 m/s violates it by 1 m/s:
+
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t = sp.symbols("t")
+        >>> x, y, phi = (sp.Function(s)(t) for s in ("x", "y", "phi"))
+        >>> L = (x.diff(t)**2 + y.diff(t)**2 + phi.diff(t)**2) / 2
+        >>> skate = LagrangianSystem(L, [x, y, phi], t,
+        ...                          velocity_constraints=[-sp.sin(phi) * x.diff(t) + sp.cos(phi) * y.diff(t)])
+        >>> g, w = skate.to_numeric().constraint_residual(0.0, [0, 0, 0, 0, 1, 0])
+        >>> g.shape, w.tolist()
+        ((0,), [1.0])
+        """
         if not self.m:
             raise ValueError("the system has no constraints")
         t, Y, single = self._columns(trajectory, y)
         g, gd = self._code.g_gdot
         n = self.n
-        G = self._evaluate(g, t, Y[:n])[:, 0, :]
+        G = self._evaluate(g, t, Y[:n])[:, 0, :] if self._mh else np.zeros((0, Y.shape[1]))
         GD = self._evaluate(gd, t, Y[:n], Y[n:])[:, 0, :]
         return (G[:, 0], GD[:, 0]) if single else (G, GD)
 
     def consistent_state(self, y, t: float = 0.0) -> np.ndarray:
-        """The state nearest to ``y`` on the constraint surface: ``g = 0`` and ``g' = 0``.
+        """The state nearest to ``y`` on the constraint surface: ``g = 0``, ``g' = 0`` and ``c = 0``.
 
-        The coordinates are corrected by Newton steps of least norm (``dq = -G^+ g``), then the
-        velocities projected onto the tangent space (least-norm correction). Use it to build an
+        The coordinates are corrected by Newton steps of least norm (``dq = -G^+ g``, holonomic
+        constraints only: velocity constraints do not restrict the coordinates), then the
+        velocities projected onto the space the constraints allow (least-norm correction, for
+        ``g' = 0`` and the velocity constraints ``a . q' + b = 0`` together). Use it to build an
         initial state for :meth:`simulate` from approximate values.
         """
         y = self._state(y).copy()
         if not self.m:
             return y
-        n = self.n
+        n, mh = self.n, self._mh
         g, gd = self._code.g_gdot
         G = self._code.G
-        for _ in range(50):
-            r = np.asarray(g(t, y[:n], self._params), dtype=float).reshape(self.m)
+        for _ in range(50 if mh else 0):
+            r = np.asarray(g(t, y[:n], self._params), dtype=float).reshape(mh)
             if np.abs(r).max() < 1e-15 * (1 + np.abs(y[:n]).max()):
                 break
-            J = np.asarray(G(t, y[:n], self._params), dtype=float).reshape(self.m, n)
+            J = np.asarray(G(t, y[:n], self._params), dtype=float).reshape(self.m, n)[:mh]
             y[:n] -= np.linalg.lstsq(J, r, rcond=None)[0]
         J = np.asarray(G(t, y[:n], self._params), dtype=float).reshape(self.m, n)
         r = np.asarray(gd(t, y[:n], y[n:], self._params), dtype=float).reshape(self.m)
@@ -1478,14 +1624,24 @@ class NumericLagrangianSystem:
         if self.m and np.all(np.isfinite(y0)):
             t0 = float(t_span[0]) if np.ndim(t_span) == 1 and len(t_span) == 2 else 0.0
             g, gd = self.constraint_residual(np.array(t0), y0)
-            n = self.n
+            n, mh = self.n, self._mh
             tol_g = 1e-10 * (1.0 + np.abs(y0[:n]).max())
             tol_gd = 1e-10 * (1.0 + np.abs(y0[n:]).max())
-            if np.abs(g).max() > tol_g or np.abs(gd).max() > tol_gd:
+            bad_g = g.size and np.abs(g).max() > tol_g
+            bad_gd = mh and np.abs(gd[:mh]).max() > tol_gd
+            bad_c = self.m > mh and np.abs(gd[mh:]).max() > tol_gd
+            if bad_g or bad_gd or bad_c:
+                parts = []
+                if mh:
+                    parts.append(f"residual g = {np.array2string(g, precision=3)}, "
+                                 f"dg/dt = {np.array2string(gd[:mh], precision=3)}")
+                if self.m > mh:
+                    parts.append("velocity-constraint residual a.q' + b = "
+                                 f"{np.array2string(gd[mh:], precision=3)}")
                 raise ValueError(
-                    f"y0 violates the constraints: residual g = {np.array2string(g, precision=3)}, "
-                    f"dg/dt = {np.array2string(gd, precision=3)} (allowed {tol_g:.1e}, {tol_gd:.1e}); "
-                    "start on the constraint surface (NumericLagrangianSystem.consistent_state projects a state)")
+                    f"y0 violates the constraints: {'; '.join(parts)} (allowed {tol_g:.1e} for g, "
+                    f"{tol_gd:.1e} at the velocity level); start on the constraint surface "
+                    "(NumericLagrangianSystem.consistent_state projects a state)")
         traj = _simulate(self.rhs, y0, t_span, t_eval=t_eval, **options)
         if self.m:
             y = self._project(traj.t, traj.y)
@@ -1504,20 +1660,21 @@ class NumericLagrangianSystem:
         return np.array([[np.broadcast_to(np.asarray(e, dtype=float), (N,)) for e in row] for row in rows])
 
     def _project(self, t, Y, iterations: int = 2) -> np.ndarray:
-        """Project samples onto ``g = 0`` (least-norm Newton steps) and then ``g' = 0``.
+        """Project samples onto ``g = 0`` (least-norm Newton steps) and then ``g' = 0`` and ``c = 0``
+        (one least-norm step: the velocity-level conditions are linear in the velocities).
 
         The integrator's steps stay on the constraint surface (Baumgarte stabilisation), but
         samples interpolated between steps (``t_eval``) are off it by the interpolation error;
         this correction, of that size, puts them back.
         """
-        n = self.n
+        n, mh = self.n, self._mh
         Y = np.array(Y, dtype=float)
         g, gd = self._code.g_gdot
         G = self._code.G
         tt = np.broadcast_to(np.asarray(t, dtype=float), Y.shape[1:]).copy()
-        for _ in range(iterations):
-            J = np.moveaxis(self._evaluate(G, tt, Y[:n]), -1, 0)  # (N, m, n)
-            r = self._evaluate(g, tt, Y[:n])[:, 0, :].T  # (N, m)
+        for _ in range(iterations if mh else 0):
+            J = np.moveaxis(self._evaluate(G, tt, Y[:n]), -1, 0)[:, :mh]  # (N, mh, n)
+            r = self._evaluate(g, tt, Y[:n])[:, 0, :].T  # (N, mh)
             Y[:n] -= np.einsum("kmi,km->ik", J, np.linalg.solve(J @ np.swapaxes(J, 1, 2), r[..., None])[..., 0])
         J = np.moveaxis(self._evaluate(G, tt, Y[:n]), -1, 0)
         r = self._evaluate(gd, tt, Y[:n], Y[n:])[:, 0, :].T
@@ -1525,7 +1682,9 @@ class NumericLagrangianSystem:
         return Y
 
     def __repr__(self) -> str:
-        extra = f", constraints={self.m}" if self.m else ""
+        extra = f", constraints={self._mh}" if self._mh else ""
+        if self.m > self._mh:
+            extra += f", velocity_constraints={self.m - self._mh}"
         return f"NumericLagrangianSystem(n={self.n}{extra}, parameters={self.parameter_values})"
 
 
@@ -1600,7 +1759,8 @@ def _structural_key(system: LagrangianSystem) -> str:
     """
     forces = sorted(((sp.srepr(q), sp.srepr(Q)) for q, Q in system.forces.items()))
     return repr((sp.srepr(system.L), [sp.srepr(q) for q in system.coordinates], sp.srepr(system.t),
-                 [sp.srepr(g) for g in system.constraints], sp.srepr(system.dissipation), forces))
+                 [sp.srepr(g) for g in system.constraints], sp.srepr(system.dissipation), forces,
+                 [sp.srepr(c) for c in system.velocity_constraints]))
 
 
 def _numeric_code(system: LagrangianSystem) -> "_NumericCode":
@@ -1636,12 +1796,13 @@ class _NumericCode:
     def __init__(self, system: LagrangianSystem):
         self._system_ref = system  # the first system of this structure (its symbolic results)
         self.n = len(system.coordinates)
-        self.m = len(system.constraints)
+        self.m = len(system.multipliers)
+        self.mh = len(system.constraints)
         self.params = sorted(system.parameters, key=lambda s: (str(s), sp.srepr(s)))
         self._k = [sp.Symbol(f"_k{i}") for i in range(len(self.params))]
         self._alpha = sp.Symbol(f"_k{len(self.params)}")
         self._ksubs = dict(zip(self.params, self._k))
-        self.canonical_possible = not (system.constraints or system.dissipation != 0 or system.forces)
+        self.canonical_possible = not (system.multipliers or system.dissipation != 0 or system.forces)
         self._rhs_code = None
         self._canonical = None
         self._plain_aux = None
@@ -1673,17 +1834,21 @@ class _NumericCode:
 
     @cached_property
     def G(self):
+        """``W(t, q, p)``: the rows ``dg_k/dq`` of the holonomic constraints, then ``a_j`` of the
+        velocity constraints (``(m, n)``); the first ``mh`` rows are the holonomic Jacobian."""
         system = self.system
-        return sp.lambdify((system.t, system._q, self._kargs()), system._G_sym.xreplace(self._ksubs).tolist(),
+        return sp.lambdify((system.t, system._q, self._kargs()), system._W_sym.xreplace(self._ksubs).tolist(),
                            modules="numpy", cse=True)
 
     @cached_property
     def g_gdot(self):
+        """``(g(t, q, p), w(t, q, u, p))``: the ``mh`` holonomic residuals ``g_k`` and the ``m``
+        velocity-level residuals, ``g_k'`` then ``c_j = a_j . q' + b_j``."""
         system = self.system
         g = sp.lambdify((system.t, system._q, self._kargs()), system._g_sym.xreplace(self._ksubs).tolist(),
                         modules="numpy", cse=True)
         gd = sp.lambdify((system.t, system._q, system._u, self._kargs()),
-                         system._gdot_sym.xreplace(self._ksubs).tolist(), modules="numpy", cse=True)
+                         system._vres_sym.xreplace(self._ksubs).tolist(), modules="numpy", cse=True)
         return g, gd
 
     @cached_property
