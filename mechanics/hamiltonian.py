@@ -602,7 +602,8 @@ def legendre_transform(system, momenta=None, *, simplify: bool = False) -> Hamil
     >>> H.coordinates, H.momenta
     ([theta], [p_theta])
     """
-    if system.constraints or system.dissipation != 0 or system.forces:
+    if system.constraints or getattr(system, "velocity_constraints", None) or system.dissipation != 0 \
+            or system.forces:
         raise ValueError("the Legendre transform applies to a Lagrangian alone: eliminate the constraints "
                          "(choose coordinates that satisfy them) and leave out dissipation and forces")
     n = len(system.coordinates)

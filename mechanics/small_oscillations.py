@@ -443,6 +443,10 @@ def _derive_linearisation(system):
 def _check_system(system):
     if system.constraints:
         raise ValueError("normal_modes needs independent coordinates: eliminate the constraints first")
+    if getattr(system, "velocity_constraints", None):
+        raise ValueError("normal_modes treats holonomic systems only: a system with velocity_constraints "
+                         "(non-holonomic) has no Lagrangian in independent coordinates; linearise its "
+                         "equations of motion instead")
     if system.dissipation != 0 or system.forces:
         raise ValueError("normal_modes treats the conservative Lagrangian only: leave out dissipation and forces")
 
