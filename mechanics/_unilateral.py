@@ -294,7 +294,7 @@ def simulate_unilateral(numeric, y0, t_span, t_eval, options) -> Trajectory:
     active_out = np.hstack(masks) if masks else np.empty((numeric.m, 0), dtype=bool)
     info = {"compiled": compiled, "projected": True, "released": released, "contact": contact,
             "active": active_out}
-    return Trajectory(t=t_out, y=y_out, nfev=nfev, method=method_name, info=info)
+    return Trajectory(t=t_out, y=y_out, nfev=nfev, method=method_name, info=info).named(**numeric._state_names)
 
 
 def _refine_contact(numeric, sub, k, t, y):
