@@ -12,7 +12,9 @@ with :math:`M_{ij} = \\partial^2 L / \\partial \\dot q_i \\partial \\dot q_j` an
 (``R`` a Rayleigh dissipation function, ``Q_i`` given generalised forces), and for
 holonomic constraints :math:`g_k(q, t) = 0` the Jacobian :math:`G_{ki} = \\partial g_k/\\partial q_i`
 and the Lagrange multipliers :math:`\\lambda_k(t)` (the generalised constraint force is
-:math:`G^T \\lambda`). It finds the cyclic coordinates and their conserved momenta
+:math:`G^T \\lambda`); non-holonomic constraints linear in the velocities,
+:math:`a_j(q, t) \\cdot \\dot q + b_j(q, t) = 0` (rolling without slipping, a knife edge), add
+:math:`\\sum_j \\mu_j a_j` with multipliers :math:`\\mu_j(t)` of their own. It finds the cyclic coordinates and their conserved momenta
 (Noether), the energy function and its rate of change (whether ``L`` depends explicitly on
 ``t`` is decided after simplification), the Hamiltonian (:meth:`LagrangianSystem.hamiltonian`),
 Routh's reduction over cyclic coordinates (:meth:`LagrangianSystem.reduce`, for linearising
@@ -207,6 +209,17 @@ class LagrangianSystem:
         points into the allowed region, ``lambda_k >= 0`` means that it pushes, and
         :meth:`NumericLagrangianSystem.simulate` lets it go where ``lambda_k`` would turn
         negative.
+    velocity_constraints : sympy expression, Eq, or sequence of them, optional
+        Non-holonomic constraints linear in the velocities, ``c_j = a_j(q, t) . q' + b_j(q, t) = 0``
+        (an expression ``c_j`` or ``Eq(lhs, rhs)`` meaning ``lhs - rhs = 0``), written with the
+        velocities ``q_i(t).diff(t)``: a knife edge ``-sin(phi) x' + cos(phi) y' = 0``, a coin
+        rolling without slipping ``x' - r theta' cos(phi) = 0``. Each is enforced by a multiplier
+        ``mu_j(t)``, listed in :attr:`multipliers` after the ``lambda_k`` of ``constraints``; the
+        generalised force it exerts on ``q_i`` is ``mu_j a_ji`` (``a_ji = dc_j/dq'_i``, in
+        :meth:`NumericLagrangianSystem.constraint_forces` with the holonomic ones). A constraint
+        that happens to be integrable (``x' - y' = 0``, the time derivative of ``x - y = 0``) is
+        accepted and gives the holonomic motion; given together with its integral it is redundant
+        and refused.
     dissipation : sympy expression, default 0
         A Rayleigh dissipation function ``R(q, q', t) >= 0``; each equation gains
         ``+ dR/dq'_i`` (for ``R = b q'^2 / 2`` the friction force ``-b q'``). A function that
@@ -222,7 +235,10 @@ class LagrangianSystem:
         ``d^2 L / dq'_i dq'_j`` is singular (the Lagrangian is not regular, so the
         accelerations are not determined by the equations), a constraint does not
         involve the coordinates, involves the velocities or depends on the others, is a
-        relational that is not an equation or inequality (``Ne``) or a truth value, or the
+        relational that is not an equation or inequality (``Ne``) or a truth value, a velocity
+        constraint does not involve the velocities, is not linear in them (``x'^2 + y'^2 - 1``),
+        is an inequality or a truth value, there are as many constraints of both kinds as
+        coordinates or more, their rows ``dg_k/dq`` and ``a_j`` are linearly dependent, or the
         dissipation function is negative.
 
     Attributes
@@ -232,20 +248,37 @@ class LagrangianSystem:
     unilateral : list of int
         Indices (into :attr:`constraints`, from 0) of the one-sided constraints ``g_k >= 0``;
         empty if all are equations.
+    velocity_constraints : list of sympy expressions
+        The velocity constraints ``c_j = a_j . q' + b_j`` (``c_j = 0``), in the velocities
+        ``q_i(t).diff(t)``; empty without them.
+    multipliers : list of sympy functions of ``t``
+        ``lambda_1(t), ..., lambda_mh(t)`` for :attr:`constraints`, then ``mu_1(t), ...`` for
+        :attr:`velocity_constraints`; the numeric multipliers
+        (:meth:`NumericLagrangianSystem.multiplier_values`) come in the same order.
 
     Notes
     -----
     Derived quantities are computed lazily and cached. The equations are
 
-    ``d/dt(dL/dq'_i) - dL/dq_i + dR/dq'_i - Q_i - sum_k lambda_k dg_k/dq_i = 0``, ``g_k = 0``.
+    ``d/dt(dL/dq'_i) - dL/dq_i + dR/dq'_i - Q_i - sum_k lambda_k dg_k/dq_i - sum_j mu_j a_ji = 0``,
+    ``g_k = 0``, ``c_j = a_j . q' + b_j = 0``.
+
+    For the accelerations the holonomic constraints are differentiated twice in time,
+    ``G q'' = -(d(G q')/dq) q' - ...``, and the velocity constraints once,
+    ``a q'' = -(dc/dq) q' - dc/dt``: with ``M q'' - G^T lambda - a^T mu = F`` that is one
+    linear system for ``(q'', lambda, mu)`` (:attr:`accelerations`,
+    :attr:`multiplier_expressions`). The numeric code adds Baumgarte terms to both
+    (:meth:`to_numeric`).
 
     The energy function is ``h = sum_i q_i' dL/dq_i' - L`` (:attr:`energy_function`); its rate
     of change along a motion is :attr:`energy_rate`,
-    ``dh/dt = sum_i q'_i (Q_i - dR/dq'_i) - dL/dt|_explicit - sum_k lambda_k dg_k/dt|_explicit``;
+    ``dh/dt = sum_i q'_i (Q_i - dR/dq'_i) - dL/dt|_explicit - sum_k lambda_k dg_k/dt|_explicit
+    - sum_j mu_j b_j`` (a velocity constraint's force does the work ``mu_j a_j . q' = -mu_j b_j``,
+    none if ``b_j = 0``);
     for ``R`` homogeneous of degree 2 in the velocities ``sum q' dR/dq' = 2 R``, so the
     dissipated power is ``2 R``. ``h`` is conserved when ``L`` and the constraints do not
-    depend explicitly on ``t`` and there is no dissipation and no force (Noether's theorem for
-    time translations).
+    depend explicitly on ``t``, every velocity constraint has ``b_j = 0``, and there is no
+    dissipation and no force (Noether's theorem for time translations).
 
     Examples
     --------
@@ -268,6 +301,33 @@ class LagrangianSystem:
     >>> bool(np.allclose(tr.y[:, -1], [0.01, 0.0], atol=1e-5))
     True
     >>> bool(np.allclose(num.energy(tr), num.energy(tr)[0], rtol=1e-8))
+    True
+
+    A knife edge (skate) of mass ``m`` on a plane inclined at ``alpha``, ``x`` down the slope, ``y``
+    across it, heading ``phi``: it can move only along its blade. Turning at the constant rate
+    ``w``, it does not slide down the slope but drifts across it, at the mean rate
+    ``g sin(alpha)/(2 w)``, on the path ``x = v0 sin(w t)/w + g sin(alpha) sin^2(w t)/(2 w^2)``;
+    the blade pushes sideways with ``mu = m v w + m g sin(alpha) sin(phi)``, ``v`` its speed:
+
+    >>> I, al = sp.symbols("I alpha", positive=True)
+    >>> x, y, phi = (sp.Function(s)(t) for s in ("x", "y", "phi"))
+    >>> L = m * (x.diff(t)**2 + y.diff(t)**2) / 2 + I * phi.diff(t)**2 / 2 + m * g * sp.sin(al) * x
+    >>> skate = LagrangianSystem(L, [x, y, phi], t,
+    ...                          velocity_constraints=[-sp.sin(phi) * x.diff(t) + sp.cos(phi) * y.diff(t)])
+    >>> skate.multipliers
+    [mu_1(t)]
+    >>> skate.equations[1]
+    Eq(m*Derivative(y(t), (t, 2)) - mu_1(t)*cos(phi(t)), 0)
+    >>> num = skate.to_numeric({"m": 1.0, "I": 0.1, "g": 9.81, "alpha": 0.3})
+    >>> v0, w, T = 0.5, 2.0, 3.0
+    >>> tr = num.simulate([0, 0, 0, v0, 0, w], (0.0, T), t_eval=[T])
+    >>> gs = 9.81 * np.sin(0.3)
+    >>> x_T = v0 * np.sin(w * T) / w + gs * np.sin(w * T)**2 / (2 * w**2)
+    >>> bool(abs(tr["x"][-1] - x_T) < 1e-9)
+    True
+    >>> mu = num.multiplier_values(tr)[0, -1]
+    >>> v = v0 + gs / w * np.sin(w * T)
+    >>> bool(abs(mu - (v * w + gs * np.sin(w * T))) < 1e-8)
     True
     """
 
@@ -1025,10 +1085,11 @@ class LagrangianSystem:
             Value of every parameter, keyed by sympy symbol or by its name.
         baumgarte : float, default 10
             Rate ``alpha`` (1/s) of the Baumgarte stabilisation of the constraints (unused
-            without constraints): the constraints are enforced as
-            ``g'' + 2 alpha g' + alpha^2 g = 0``, so round-off and truncation errors that move
-            the state off the constraint surface decay like ``exp(-alpha t)`` instead of
-            growing. ``0`` switches it off.
+            without constraints): the holonomic constraints are enforced as
+            ``g'' + 2 alpha g' + alpha^2 g = 0`` and the velocity constraints as
+            ``c' + alpha c = 0``, so round-off and truncation errors that move the state off the
+            constraint surface decay like ``exp(-alpha t)`` instead of accumulating. ``0``
+            switches it off.
         _reference : {"plain", "numpy"}, default "plain"
             Private (the package's own systems pass ``"numpy"``): the path used while nothing
             is compiled. ``"plain"``: the generated source as plain Python, compiled in the
@@ -1100,7 +1161,8 @@ class NumericLagrangianSystem:
     n : int
         Number of coordinates (the state has ``2 n`` entries).
     m : int
-        Number of constraints.
+        Number of constraints, holonomic and velocity ones together (the number of
+        :attr:`LagrangianSystem.multipliers`).
     baumgarte : float
         Rate (1/s) of the constraint stabilisation (see :meth:`LagrangianSystem.to_numeric`).
     parameter_values : dict
@@ -1431,7 +1493,10 @@ class NumericLagrangianSystem:
         return self.evaluate([system.momenta[q] for q in system.coordinates], trajectory_or_t, y)
 
     def multiplier_values(self, trajectory, y=None) -> np.ndarray:
-        """The Lagrange multipliers ``lambda_k`` at every sample, shape ``(m, N)``.
+        """The Lagrange multipliers ``lambda_k`` (then ``mu_j``) at every sample, shape ``(m, N)``.
+
+        In the order of :attr:`LagrangianSystem.multipliers`: the holonomic constraints first,
+        then the velocity constraints.
 
         Pass a :class:`~mechanics.Trajectory`, or times ``t`` and states ``y`` (``(2n,)`` or
         ``(2n, N)``). Computed from the equations of motion without the stabilisation terms.
@@ -1452,7 +1517,11 @@ class NumericLagrangianSystem:
         return out[:, 0] if single else out
 
     def constraint_forces(self, trajectory, y=None) -> np.ndarray:
-        """Generalised constraint forces ``Q_i = sum_k lambda_k dg_k/dq_i``, shape ``(n, N)``.
+        """Generalised constraint forces ``Q_i = sum_k lambda_k dg_k/dq_i + sum_j mu_j a_ji``, shape ``(n, N)``.
+
+        ``a_ji = dc_j/dq'_i`` are the coefficients of the velocity constraints
+        ``c_j = a_j . q' + b_j = 0`` (:attr:`LagrangianSystem.velocity_constraints`): for a
+        coin rolling on the ground, the friction force that keeps its contact point at rest.
 
         Pass a :class:`~mechanics.Trajectory` (or times and states, as in :meth:`multiplier_values`).
         For Cartesian coordinates these are the Cartesian components of the constraint force
@@ -1473,13 +1542,28 @@ class NumericLagrangianSystem:
     def constraint_residual(self, trajectory, y=None) -> tuple:
         """How far the states are from satisfying the constraints (zero for an exact motion).
 
-        Pass a :class:`~mechanics.Trajectory` (or times and states). Returns ``(g, w)``: ``g`` of
-        shape ``(m_h, N)``, the holonomic constraints ``g_k`` (``m_h = len(system.constraints)``;
-        no rows without holonomic constraints), and ``w`` of shape ``(m, N)``, the velocity-level
-        residual of every constraint: ``dg_k/dt`` for the holonomic ones, then
-        ``c_j = a_j . q' + b_j`` for the velocity constraints (``system.velocity_constraints``).
-        Without velocity constraints this is ``(g, g')``, each ``(m, N)``. For one state,
-        shapes ``(m_h,)`` and ``(m,)``.
+        Parameters
+        ----------
+        trajectory : Trajectory or array_like
+            A :class:`~mechanics.Trajectory` of this system, or times ``t`` (s) with ``y``.
+        y : array_like, optional
+            States ``(2n,)`` or ``(2n, N)``.
+
+        Returns
+        -------
+        g : ndarray
+            Shape ``(m_h, N)``: the holonomic constraints ``g_k`` (``m_h = len(system.constraints)``;
+            no rows without holonomic constraints).
+        w : ndarray
+            Shape ``(m, N)``: the velocity-level residual of every constraint, ``dg_k/dt`` for
+            the holonomic ones, then ``c_j = a_j . q' + b_j`` for the velocity constraints
+            (:attr:`LagrangianSystem.velocity_constraints`). Without velocity constraints
+            ``(g, w)`` is ``(g, g')``, each ``(m, N)``. For one state, shapes ``(m_h,)`` and ``(m,)``.
+
+        Raises
+        ------
+        ValueError
+            If the system has no constraints, or the states or trajectory do not fit it.
 
         Examples
         --------
@@ -1549,12 +1633,15 @@ class NumericLagrangianSystem:
     def simulate(self, y0, t_span, t_eval=None, **options) -> Trajectory:
         """Integrate from ``y0 = (q, q')`` with :func:`mechanics.integrate.simulate`.
 
-        With constraints, ``y0`` must satisfy ``g = 0`` and ``g' = 0`` (see
-        :meth:`consistent_state`); the motion is integrated as an ODE in all ``n`` coordinates
-        with the multipliers solved for at every step (constraints differentiated twice, with
-        Baumgarte stabilisation), which keeps the constraint residual at the round-off level
-        over long runs. The samples are then projected back onto ``g = 0``, ``g' = 0`` (the
-        interpolation between the integrator's steps moves them off by its error), and
+        With constraints, ``y0`` must satisfy ``g = 0`` and ``g' = 0``, and every velocity
+        constraint ``a_j . q' + b_j = 0`` (see :meth:`consistent_state`); the motion is
+        integrated as an ODE in all ``n`` coordinates with the multipliers solved for at every
+        step (holonomic constraints differentiated twice, velocity constraints once, with
+        Baumgarte stabilisation), which keeps the integrator's own constraint residual at the
+        level of its tolerance over long runs, without drift. The samples are then projected
+        back onto ``g = 0``, ``g' = 0``, ``c = 0`` (the interpolation between the integrator's
+        steps moves them off by its error; the velocity conditions are linear in ``q'``, so
+        that step is exact), which puts their residual at round-off, and
         ``Trajectory.info["projected"]`` is ``True``; ``info["compiled"]`` says whether the compiled
         integrator ran. The rows of the trajectory are named after the coordinates
         (``traj["x"]``, ``traj["x_dot"]``, ``traj.q``, ``traj.qdot``).
@@ -1589,7 +1676,7 @@ class NumericLagrangianSystem:
         ------
         ValueError
             If ``y0`` has the wrong shape, or violates a constraint (the message gives the
-            residual): for a one-sided constraint, if ``y0`` lies in its forbidden region
+            residual, ``a.q' + b`` for a velocity constraint): for a one-sided constraint, if ``y0`` lies in its forbidden region
             ``g_k < 0``, or on its surface moving into it.
 
         Examples
