@@ -46,6 +46,7 @@ from html.parser import HTMLParser
 from docutils import nodes
 from sphinx import addnodes
 from sphinx.application import Sphinx
+from sphinx.domains import Domain
 from sphinx.transforms import SphinxTransform
 from sphinx.util import logging
 
@@ -76,13 +77,50 @@ def build_jobs(environ=os.environ) -> int:
     return jobs
 
 
+#: Extensions of Jupyter Book's stack that do not declare whether they may read in parallel, so that
+#: Sphinx would read serially, with why each is safe: none of them stores anything in the build
+#: environment while a page is read (the state a parallel read would have to merge back).
+UNDECLARED_BUT_READ_SAFE = {
+    # patches TocTreeCollector.assign_section_numbers, which runs once in the main process after reading
+    "sphinx_multitoc_numbering": "numbers the chapters after reading, in the main process",
+    # copies MathJax into _static at builder-inited / build-finished
+    "sphinx-mathjax-offline": "copies files before and after the build",
+    # transforms for the LaTeX builder; its config hook runs at config-inited
+    "sphinx_jupyterbook_latex": "acts on LaTeX builds only",
+}
+
+
 def configure_parallel(app: Sphinx, config) -> None:
     """Build with :func:`build_jobs` processes. Runs at ``config-inited``, before Sphinx creates its
     builder (which decides then whether it may write in parallel)."""
     jobs = build_jobs()
-    if jobs > 1 and app.parallel <= 1:
-        app.parallel = jobs
-        logger.info("book_html: building with %d processes (BOOK_BUILD_JOBS)", jobs)
+    if jobs <= 1 or app.parallel > 1:
+        return
+    for name in UNDECLARED_BUT_READ_SAFE:
+        ext = app.extensions.get(name)
+        if ext is not None and getattr(ext, "parallel_read_safe", None) is None:
+            ext.parallel_read_safe = True
+    # sphinx-proof's domain keeps nothing in its domain data (its proofs live in env.proof_list, which
+    # it merges itself on env-merge-info) but leaves Sphinx's merge_domaindata unimplemented, which
+    # refuses every parallel read: merging its empty data is nothing to do.
+    proof_domain = app.registry.domains.get("prf")
+    if proof_domain is not None and proof_domain.merge_domaindata is Domain.merge_domaindata:
+        proof_domain.merge_domaindata = lambda self, docnames, otherdata: None
+    app.parallel = jobs
+    logger.info("book_html: building with %d processes (BOOK_BUILD_JOBS)", jobs)
+
+
+def create_execution_cache(app: Sphinx, env, docnames) -> None:
+    """Create MyST-NB's jupyter-cache database before a parallel read: two processes that each find no
+    database would both create its tables, and one of them fails ("table settings already exists")."""
+    if app.parallel <= 1 or getattr(env.config, "nb_execution_mode", None) != "cache":
+        return
+    path = getattr(getattr(env, "mystnb_config", None), "execution_cache_path", "")
+    if path:
+        from jupyter_cache import get_cache
+
+        pathlib.Path(path).mkdir(parents=True, exist_ok=True)
+        get_cache(path).get_cache_limit()  # opening the database creates its tables
 
 
 # --------------------------------------------------------------------------- launch buttons
@@ -655,6 +693,7 @@ def on_shrink_images(app: Sphinx, exception) -> None:
 def setup(app: Sphinx):
     app.connect("config-inited", configure_repository)
     app.connect("config-inited", configure_parallel)
+    app.connect("env-before-read-docs", create_execution_cache)
     app.add_transform(AdmonitionLabels)
     app.add_config_value("book_index_terms", [], "env", list)
     app.add_config_value("book_index_skip", [], "env", list)
