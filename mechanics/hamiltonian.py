@@ -229,6 +229,7 @@ class HamiltonianSystem:
         Examples
         --------
         >>> import sympy as sp
+        >>> from mechanics import HamiltonianSystem
         >>> q, p, k = sp.symbols("q p k")
         >>> osc = HamiltonianSystem(p ** 2 / 2 + k * q ** 2 / 2, [q], [p]).to_numeric({k: 1.0})
         >>> osc.rhs(0.0, [1.0, 0.0]).tolist()

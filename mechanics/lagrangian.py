@@ -227,6 +227,12 @@ class LagrangianSystem:
 
     Attributes
     ----------
+    L : sympy expression
+        The Lagrangian as given (in the coordinates ``q_i(t)`` and their derivatives).
+    coordinates : list of sympy functions of ``t``
+        ``q_1(t), ..., q_n(t)``, in the order of the state ``y = (q, q')``.
+    t : sympy.Symbol
+        The time symbol.
     constraints : list of sympy expressions
         The constraint functions ``g_k`` (``g_k = 0``; ``g_k >= 0`` for the one-sided ones).
     unilateral : list of int
@@ -941,7 +947,9 @@ class LagrangianSystem:
 
         Examples
         --------
+        >>> import numpy as np
         >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
         >>> t, k = sp.symbols("t k", positive=True)
         >>> x = sp.Function("x")(t)
         >>> spring = LagrangianSystem(x.diff(t) ** 2 / 2 - k * x ** 2 / 2, [x], t)

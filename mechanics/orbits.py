@@ -271,7 +271,12 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
     angular_momentum : float
         ``L = m r^2 phi'`` (J s), not zero (its sign, the sense of rotation, does not change ``Phi``).
     m : float
-        Mass of the orbiting body (kg); the reduced mass for a two-body problem.
+        Mass of the orbiting body (kg); the reduced mass for a two-body problem. ``potential``,
+        ``energy`` and ``angular_momentum`` must belong to this same ``m``: either all for the
+        body (J, J, J s) or all per unit mass (``V/m`` and ``E/m`` in J/kg, ``L/m`` in m^2/s) with
+        ``m = 1``, which gives the same angle. Mixed ones (an energy per kilogram with ``L`` in J s,
+        or a forgotten ``m``) describe another orbit: usually "no motion" or "falls into the
+        centre", but for ``V = -k/r`` the wrong orbit still gives ``pi`` without complaint.
     within : float, optional
         A radius (m) inside the motion (``U_eff < E``), to pick one well when ``U_eff`` has several;
         by default the bounded well (one with two turning points) with the lowest bottom, on a
@@ -402,7 +407,11 @@ def measured_apsidal_angles(trajectory, *, coordinates=None) -> np.ndarray:
     angle there is the Hermite interpolant of ``phi`` with ``phi'``. For a Cartesian state
     ``r' = (x x' + y y') / r`` and ``phi' = (x y' - y x') / r^2``, with ``phi`` unwrapped between
     samples (so sample the orbit at least a few times per turn). The error is of third order in the
-    sample spacing: a few hundred samples per radial period give about ``1e-7`` rad.
+    sample spacing: a few hundred samples per radial period give about ``1e-7`` rad. So pass a dense
+    ``t_eval``: the solver's own steps (no ``t_eval``) are too far apart, and on a low Earth orbit of
+    eccentricity 0.06 they gave the angle only to ``5e-6`` rad, ten samples per radial period to
+    ``1e-4`` rad, more than 1 % of the precession that the Earth's oblateness causes there (``7.6e-3``
+    rad per orbit).
 
     Parameters
     ----------

@@ -35,7 +35,9 @@ __all__ = ["central_force_lagrangian", "polar_to_cartesian", "CoordinateComparis
 def central_force_lagrangian(coordinates: str = "polar") -> LagrangianSystem:
     """``L = m |v|^2 / 2 + k / r`` in ``"polar"`` ``(r, phi)`` or ``"cartesian"`` ``(x, y)`` coordinates.
 
-    Parameters ``m`` (kg) and ``k`` (J m, ``V = -k/r``), sympy symbols of those names.
+    Parameters ``m`` (kg) and ``k`` (J m, ``V = -k/r``), sympy symbols of those names. For another
+    central potential ``V = -k/r + dV(r)``, subtract ``dV`` from its ``L`` and build a new
+    :class:`~mechanics.LagrangianSystem` on its ``coordinates`` and ``t`` (second example).
 
     Parameters
     ----------
@@ -60,6 +62,19 @@ def central_force_lagrangian(coordinates: str = "polar") -> LagrangianSystem:
     ([r(t), phi(t)], [phi(t)])
     >>> sorted(map(str, polar.parameters))
     ['k', 'm']
+
+    The same in Cartesian coordinates with an extra attraction ``-c/r^3`` (``V = -k/r - c/r^3``,
+    the equatorial form of a planet's oblateness), ready for ``to_numeric({"m": ..., "k": ...,
+    "c": ...})``:
+
+    >>> import sympy as sp
+    >>> from mechanics import LagrangianSystem
+    >>> cart = central_force_lagrangian('cartesian')
+    >>> x, y = cart.coordinates
+    >>> c = sp.Symbol("c", positive=True)
+    >>> oblate = LagrangianSystem(cart.L + c / (x**2 + y**2)**sp.Rational(3, 2), [x, y], cart.t)
+    >>> sorted(map(str, oblate.parameters))
+    ['c', 'k', 'm']
     """
     t = sp.Symbol("t")
     m, k = sp.symbols("m k", positive=True)
