@@ -287,7 +287,9 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
     Returns
     -------
     float
-        ``Phi`` in radians, positive.
+        ``Phi`` in radians, positive. On Kepler ellipses its relative error is about ``1e-12`` up to
+        ``e = 0.99`` and grows as ``e`` nears 1: ``4e-10`` at ``e = 0.999``, ``7e-8`` at ``0.99999``,
+        ``5e-7`` at ``1 - 1e-6``.
 
     Raises
     ------
