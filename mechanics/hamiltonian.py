@@ -1006,6 +1006,9 @@ def _one_degree(system, parameter_values, q0, energy):
                 a_, b_ = sorted((prev2[0], x))
                 r = minimize_scalar(lambda y: -V(y), bounds=(a_, b_), method="bounded",
                                     options={"xatol": 1e-14 * (1 + abs(a_))})
+                if abs(E - V(r.x)) <= 1e-12 * max(1.0, abs(V(r.x)), abs(V(qs))):
+                    raise ValueError(f"energy {E!r} is that of the separatrix (the top of the barrier at q = "
+                                     f"{r.x:.6g}): the period is infinite there")
                 if not allowed(r.x):
                     lo, hi = prev2[0], r.x
             if lo is not None:

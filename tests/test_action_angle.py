@@ -306,3 +306,18 @@ def test_no_bounded_motion():
     # an attractive singularity on the way: V = -1/(q - 2)^2 near q = 2
     with pytest.raises(ValueError, match="singular"):
         action_variable(HamiltonianSystem(p ** 2 / 2 + q ** 2 - 1 / (q - 2) ** 2, [q], [p]), 50.0, q0=-0.5)
+
+
+def test_double_well_separatrix_is_refused_and_the_energies_around_it_are_not():
+    """H = p^2/2 + q^4/4 - q^2/2: at E = 0 (the barrier top at q = 0) the motion is the separatrix, a
+    figure eight of infinite period; just below, one lobe; just above, the orbit around both wells."""
+    q, p = sp.symbols("q p")
+    system = HamiltonianSystem(p**2 / 2 + q**4 / 4 - q**2 / 2, [q], [p])
+    with pytest.raises(ValueError, match="separatrix"):
+        action_variable(system, 0.0)
+    with pytest.raises(ValueError, match="separatrix"):
+        action_variable(system, 0.0, q0=-1.0)
+    # the separatrix's lobe has area 2 * 2 sqrt(2)/3 = (4/3) sqrt(2) ... per lobe (1/2 pi) of it:
+    lobe = 2 * sp.integrate(sp.sqrt(2 * (q**2 / 2 - q**4 / 4)), (q, 0, sp.sqrt(2))) / (2 * sp.pi)
+    assert abs(action_variable(system, -1e-9) - float(lobe)) < 1e-6
+    assert abs(action_variable(system, +1e-9) - 2 * float(lobe)) < 1e-6
