@@ -70,7 +70,10 @@ _SUBMODULE_OF = {
     "bifurcation_diagram": "pendulums",
     "double_pendulum_accelerations": "pendulums",
     "double_pendulum_lagrangian": "pendulums",
-    "doubling_threshold": "pendulums",
+    "doubling_threshold": "floquet",
+    "floquet_multipliers": "floquet",
+    "monodromy": "floquet",
+    "periodic_orbit": "floquet",
     "driven_damped_pendulum_lagrangian": "pendulums",
     "spherical_pendulum_lagrangian": "pendulums",
     "stroboscopic_period": "pendulums",
@@ -103,6 +106,9 @@ __all__ = [
     "SphericalPendulum",
     "bifurcation_diagram",
     "doubling_threshold",
+    "floquet_multipliers",
+    "monodromy",
+    "periodic_orbit",
     "driven_damped_pendulum_lagrangian",
     "stroboscopic_period",
     "double_pendulum_accelerations",
@@ -173,9 +179,10 @@ __all__ = [
     "free_symmetric_top_rates",
 ]
 
-_SUBMODULES = ("action", "chaos", "constrained", "coordinates", "diagrams", "hamiltonian", "hoop", "inertia",
-               "integrate", "lagrangian", "listings", "measure", "noether", "oscillations", "pendulums", "plotting",
-               "poinsot", "rigid_body", "rotations", "simple_systems", "small_oscillations", "tops", "widgets")
+_SUBMODULES = ("action", "chaos", "constrained", "coordinates", "diagrams", "floquet", "hamiltonian", "hoop",
+               "inertia", "integrate", "lagrangian", "listings", "measure", "noether", "oscillations", "pendulums",
+               "plotting", "poinsot", "rigid_body", "rotations", "simple_systems", "small_oscillations", "tops",
+               "widgets")
 
 
 def __getattr__(name):

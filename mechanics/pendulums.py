@@ -41,7 +41,6 @@ __all__ = [
     "driven_damped_pendulum_lagrangian",
     "bifurcation_diagram",
     "stroboscopic_period",
-    "doubling_threshold",
     "FoucaultPendulum",
     "wrap_angle",
 ]
@@ -1088,79 +1087,6 @@ def stroboscopic_period(samples, *, tol=1e-5, max_period=None, angle=True) -> in
         if np.max(np.abs(d_phi)) <= tol and np.max(np.abs(s[1, p:] - s[1, :-p])) <= tol:
             return p
     return 0
-
-
-def doubling_threshold(period, gamma_lo, gamma_hi, y0=(-np.pi / 2, 0.0), *, n_transient=2000, n_samples=64,
-                       tol=1e-5, points=10, rounds=3, omega0=TAYLOR_OMEGA0, beta=TAYLOR_BETA, omega=TAYLOR_OMEGA,
-                       steps_per_period=30):
-    """Bracket the drive strength where the period-``period`` orbit doubles, from stroboscopic samples.
-
-    Repeated grid refinement: ``points`` drive strengths spread over the current bracket are run
-    together with :func:`bifurcation_diagram` (from ``y0``, ``n_transient`` periods skipped), their
-    periods measured with :func:`stroboscopic_period`, and the bracket narrowed to the two
-    neighbouring grid points between the last one of period ``period`` and the first one of period
-    ``2 period``. Close to a threshold the transient dies out slowly (the orbit is only marginally
-    stable), so the result is biased by about ``1 / (n_transient * |d multiplier / d gamma|)``;
-    the default settings resolve Taylor's cascade to a few 1e-5.
-
-    Parameters
-    ----------
-    period : int
-        The period (in drive periods) below the threshold (>= 1).
-    gamma_lo, gamma_hi : float
-        A bracket: the orbit has period ``period`` at ``gamma_lo`` and ``2 period`` at ``gamma_hi``
-        (checked; ValueError otherwise).
-    y0, n_transient, n_samples, tol, omega0, beta, omega, steps_per_period
-        As in :func:`bifurcation_diagram` and :func:`stroboscopic_period`.
-    points, rounds : int
-        Grid points per round (>= 1) and number of rounds (>= 1): the bracket shrinks by
-        ``points + 1`` per round.
-
-    Returns
-    -------
-    (lo, hi) : tuple of float
-        The final bracket.
-
-    Raises
-    ------
-    ValueError
-        If ``gamma_lo >= gamma_hi``, the measured periods at the ends are not ``period`` and
-        ``2 period``, a grid point shows another period (no clean doubling in the bracket), or
-        an argument is out of range (as in :func:`bifurcation_diagram`).
-
-    Examples
-    --------
-    One coarse round on Taylor's first doubling, which lies at ``gamma = 1.0663``:
-
-    >>> from mechanics import doubling_threshold
-    >>> doubling_threshold(1, 1.06, 1.075, n_transient=200, n_samples=16, tol=1e-4, points=2, rounds=1)
-    (1.065, 1.07)
-    """
-    period = _count("period", period, 1)
-    lo, hi = _finite("gamma_lo", gamma_lo), _finite("gamma_hi", gamma_hi)
-    if not lo < hi:
-        raise ValueError(f"gamma_lo must be smaller than gamma_hi, got {gamma_lo!r} and {gamma_hi!r}")
-    points = _count("points", points, 1)
-    rounds = _count("rounds", rounds, 1)
-    kw = dict(omega0=omega0, beta=beta, omega=omega, steps_per_period=steps_per_period)
-
-    def periods(gs):
-        S = bifurcation_diagram(gs, y0, n_transient, n_samples, **kw)
-        return [stroboscopic_period(s, tol=tol) for s in S]
-
-    p_lo, p_hi = periods([lo, hi])
-    if p_lo != period or p_hi != 2 * period:
-        raise ValueError(f"[gamma_lo, gamma_hi] must bracket the doubling {period} -> {2 * period}; the measured "
-                         f"periods are {p_lo} at {lo:g} and {p_hi} at {hi:g}")
-    for _ in range(rounds):
-        gs = np.linspace(lo, hi, points + 2)
-        per = [period] + periods(gs[1:-1]) + [2 * period]
-        first = next(i for i, p in enumerate(per) if p != period)
-        if per[first] != 2 * period:
-            raise ValueError(f"no clean doubling {period} -> {2 * period} in [{lo:g}, {hi:g}]: "
-                             f"period {per[first]} at gamma = {gs[first]:g}")
-        lo, hi = gs[first - 1], gs[first]
-    return float(lo), float(hi)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mechanics import largest_lyapunov
+from mechanics import doubling_threshold, largest_lyapunov
 from mechanics.pendulums import (TAYLOR_BETA, TAYLOR_OMEGA, TAYLOR_OMEGA0, DrivenDampedPendulum,
-                                 bifurcation_diagram, doubling_threshold, driven_damped_pendulum_lagrangian,
-                                 stroboscopic_period, wrap_angle)
+                                 bifurcation_diagram, driven_damped_pendulum_lagrangian, stroboscopic_period,
+                                 wrap_angle)
 
 Y0 = np.array([-np.pi / 2, 0.0])  # Taylor's start, phi(0) = -pi/2, phi'(0) = 0
 
@@ -155,15 +155,19 @@ def test_compiled_and_numpy_ensemble_paths_agree():
 
 
 def test_thresholds_and_feigenbaum_ratio():
-    g1 = np.mean(doubling_threshold(1, 1.06, 1.07))
-    g2 = np.mean(doubling_threshold(2, 1.075, 1.0805))
-    g3 = np.mean(doubling_threshold(4, 1.081, 1.0822))
-    # Taylor, table 12.1: 1.0663, 1.0793, 1.0821
-    assert g1 == pytest.approx(1.0663, abs=3e-4)
-    assert g2 == pytest.approx(1.0793, abs=3e-4)
-    assert g3 == pytest.approx(1.0821, abs=3e-4)
+    p = DrivenDampedPendulum()
+    g1 = doubling_threshold(p, 1, (1.06, 1.07), tol=1e-7)
+    g2 = doubling_threshold(p, 2, (1.075, 1.0805), tol=1e-7)
+    g3 = doubling_threshold(p, 4, (1.081, 1.0822), tol=1e-7)
+    # Floquet values (issue 19); Taylor, table 12.1: 1.0663, 1.0793, 1.0821
+    assert g1 == pytest.approx(1.0663729, abs=1e-6)
+    assert g2 == pytest.approx(1.0793139, abs=1e-6)
+    assert g3 == pytest.approx(1.0820844, abs=1e-6)
     delta = (g2 - g1) / (g3 - g2)
-    assert 4.3 < delta < 5.0      # Feigenbaum's delta = 4.669...
+    assert 4.5 < delta < 4.8      # Feigenbaum's delta = 4.669...
+    # the transient-watching picture agrees: period 1 just below gamma_1, period 2 just above
+    S = bifurcation_diagram([g1 - 5e-4, g1 + 5e-4], (-np.pi / 2, 0.0), 1500, 8)
+    assert [stroboscopic_period(s, tol=1e-4) for s in S] == [1, 2]
 
 
 def test_coexisting_attractors():
@@ -203,8 +207,8 @@ def test_invalid_arguments():
         bifurcation_diagram([1.0], Y0, 1, 1, steps_per_period=2)
     with pytest.raises(ValueError, match="gammas"):
         bifurcation_diagram([np.inf], Y0, 1, 1)
-    with pytest.raises(ValueError, match="bracket"):
-        doubling_threshold(1, 1.07, 1.075)
+    with pytest.raises(ValueError, match="not stable"):
+        doubling_threshold(p, 1, (1.07, 1.075))
 
 
 def test_explorer_shows_the_period_and_messages(monkeypatch):

@@ -34,7 +34,7 @@ GROUPS = {
     "derive": {"lagrangian", "hamiltonian", "small_oscillations", "noether", "coordinates", "action"},
     "systems": {"pendulums", "rigid_body", "tops", "inertia", "rotations", "poinsot", "simple_systems",
                 "listings", "hoop"},
-    "analyse": {"chaos", "measure"},
+    "analyse": {"chaos", "measure", "floquet"},
     "present": {"plotting", "diagrams", "widgets"},
     "shims": {"constrained", "oscillations"},                # old import paths, nothing imports them
     "package": {"__init__"},
