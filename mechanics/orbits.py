@@ -160,6 +160,11 @@ def orbital_elements(r, v, mu) -> OrbitalElements:
 #: Radii (m) searched for the turning points of the radial motion (a geometric grid).
 R_SEARCH = (1e-15, 1e15, 6001)
 
+#: Smallest relative width (r2 - r1) / (r2 + r1) of the radial motion that apsidal_angle integrates: the
+#: round-off in E - U_eff grows like 1 / width^2 (relative error of Phi about 1e-9 at a width of 1e-3,
+#: 2e-8 at 1e-4, 3e-5 at 5e-6), so narrower, nearly circular motions raise ValueError.
+CIRCULAR_TOL = 1e-4
+
 
 def _potential_function(potential) -> Callable[[np.ndarray], np.ndarray]:
     """``V(r)`` as a numpy function of an array of radii."""
@@ -204,6 +209,8 @@ def _turning_radii(U, E, within):
     f = lambda x: float(U(np.array([x]))[0] - E)             # noqa: E731
     with np.errstate(all="ignore"):
         u = U(grid) - E
+    if not np.any(np.isfinite(u)):
+        raise ValueError(f"potential gives no finite value for r in [{lo:g}, {hi:g}] m")
     u = np.where(np.isfinite(u), u, np.inf)
     if within is not None:
         if not f(within) < 0:
@@ -282,7 +289,9 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
     Returns
     -------
     float
-        ``Phi`` in radians, positive.
+        ``Phi`` in radians, positive. Its relative error is about ``1e-12`` to ``1e-10`` for eccentric
+        orbits; round-off in ``E - U_eff`` makes it grow for nearly circular ones, to about ``1e-9`` at
+        ``(r2 - r1) / (r2 + r1) = 1e-3`` and ``2e-8`` at ``1e-4`` (see ``CIRCULAR_TOL``).
 
     Raises
     ------
@@ -290,7 +299,9 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
         If ``potential`` is neither a sympy expression in ``r`` alone nor a callable; ``energy`` or
         ``m`` is bad, ``angular_momentum`` is zero (a radial motion has no apsidal angle); or the motion
         has no two apsides: unbound, falling into the centre, circular (``E`` the minimum of
-        ``U_eff`` to ``1e-12``), or no motion at all (``E`` below that minimum).
+        ``U_eff`` to ``1e-12``), or no motion at all (``E`` below that minimum); if it is so nearly
+        circular that ``(r2 - r1) / (r2 + r1) <= CIRCULAR_TOL`` (``1e-4``), where round-off in
+        ``E - U_eff`` would spoil the quadrature; or if ``potential`` is nowhere finite.
 
     Examples
     --------
@@ -324,9 +335,10 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
 
     r1, r2 = _turning_radii(U, E, within)
     mid, half = (r1 + r2) / 2, (r2 - r1) / 2
-    if half <= 1e-6 * mid:
-        raise ValueError("the orbit is circular to 1e-6 ((r2 - r1) / (r2 + r1) below that): its apsidal angle is "
-                         "the small-oscillation limit pi sqrt(L^2 / (m^2 r0^3 U_eff''(r0))), not a quadrature")
+    if half <= CIRCULAR_TOL * mid:
+        raise ValueError(f"the orbit is circular to {CIRCULAR_TOL:g} ((r2 - r1) / (r2 + r1) below that), too close for "
+                         "the quadrature (round-off in E - U_eff): its apsidal angle is the small-oscillation limit "
+                         "pi sqrt(L^2 / (m r0^4 U_eff''(r0))) at the circular radius r0")
 
     # E - U_eff = (r - r1)(r2 - r) g(r) with (r - r1)(r2 - r) = half^2 cos^2 s, so dphi/ds = L / (r^2 sqrt(2 m g)),
     # smooth. Within a layer of thickness d of an end r_i the difference E - U_eff is round-off (its relative

@@ -132,6 +132,12 @@ def test_isotropic_oscillator_and_callables():
     assert apsidal_angle(k * R**2 / 2, 3.0, 0.7) == pytest.approx(math.pi / 2, rel=1e-10)
 
 
+def test_nearly_circular_kepler_orbits_just_above_the_circular_limit():
+    """Round-off in E - U_eff grows as the motion narrows; at (r2 - r1) / (r2 + r1) = e = 2e-4, still 1e-7."""
+    for e in (2e-4, 1e-3, 1e-2):
+        assert apsidal_angle(-1 / R, (e**2 - 1) / 2, 1.0) == pytest.approx(math.pi, rel=1e-7 if e < 1e-3 else 1e-8)
+
+
 def test_nearly_circular_limit_of_a_power_law():
     """V = k r^n: a nearly circular orbit has Phi -> pi / sqrt(n + 2) (Bertrand's closed cases n = -1, 2)."""
     for n in (-1.0, 2.0, 1.0, -0.5):
@@ -167,6 +173,8 @@ def test_within_picks_a_well():
     ((-sp.Symbol("k") / R, -0.3, 1.0), "only on the symbol r"),
     ((-1 / sp.Symbol("x"), -0.3, 1.0), "only on the symbol r"),
     ((3.0, -0.3, 1.0), "potential must be a sympy expression"),
+    ((-1 / R, -0.5 + 1e-11, 1.0), "circular to 0.0001"),            # e = 4.5e-6: the quadrature would be 3e-5 off
+    ((lambda r: np.full_like(r, np.nan), -0.3, 1.0), "no finite value"),
 ])
 def test_apsidal_angle_bad_input(args, match):
     with pytest.raises(ValueError, match=match):
