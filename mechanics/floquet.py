@@ -113,6 +113,9 @@ def _check(rhs, y0, period, t0, eps, rtol, atol):
         raise ValueError("y0 must hold at least one component")
     period = positive("period", period)
     t0 = finite("t0", t0)
+    f0 = np.asarray(rhs(t0, y0), dtype=float)      # one evaluation: a clear error for a wrong-sized rhs
+    if f0.shape != y0.shape:
+        raise ValueError(f"rhs(t0, y0) must return dy/dt of the shape of y0, {y0.shape}, got shape {f0.shape}")
     eps = positive("eps", eps)
     if eps >= 0.1:
         raise ValueError(f"eps must be a small relative step (< 0.1), got {eps!r}")
@@ -155,7 +158,7 @@ def monodromy(rhs, y0, period, *, t0=0.0, eps=1e-6, rtol=1e-11, atol=1e-12) -> n
     Raises
     ------
     ValueError
-        If ``rhs`` is not callable, ``y0`` is not a finite vector, ``period``, ``eps``, ``rtol`` or
+        If ``rhs`` is not callable or ``rhs(t0, y0)`` does not have the shape of ``y0``, ``y0`` is not a finite vector, ``period``, ``eps``, ``rtol`` or
         ``atol`` is not positive (or ``eps >= 0.1``), or ``t0`` is not finite.
 
     Examples

@@ -153,6 +153,10 @@ def test_bad_input():
         monodromy(42, [0.0, 0.0], 1.0)
     with pytest.raises(ValueError, match="period"):
         monodromy(osc, [0.0, 0.0], 0.0)
+    with pytest.raises(ValueError, match=r"rhs\(t0, y0\).*shape of y0"):      # dy/dt of the wrong size
+        monodromy(lambda t, y: np.array([y[1]]), [0.0, 0.0], 1.0)
+    with pytest.raises(ValueError, match=r"rhs\(t0, y0\).*shape of y0"):      # a scalar
+        floquet_multipliers(lambda t, y: 1.0, [0.0, 0.0], 1.0)
     with pytest.raises(ValueError, match="y0"):
         floquet_multipliers(osc, [np.nan, 0.0], 1.0)
     with pytest.raises(ValueError, match="y0"):
