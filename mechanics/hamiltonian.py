@@ -53,6 +53,17 @@ def _symbol_list(name: str, values) -> list:
     return out
 
 
+def _canonical_pairs(coordinates, momenta) -> tuple[list, list]:
+    """The coordinate and momentum symbols as two lists of equal length with no symbol in both."""
+    qs = _symbol_list("coordinates", coordinates)
+    ps = _symbol_list("momenta", momenta)
+    if len(qs) != len(ps):
+        raise ValueError(f"coordinates and momenta must pair up, got {len(qs)} coordinates and {len(ps)} momenta")
+    if set(qs) & set(ps):
+        raise ValueError("a symbol cannot be both a coordinate and a momentum")
+    return qs, ps
+
+
 def poisson_bracket(f, g, coordinates, momenta):
     """The Poisson bracket ``{f, g} = sum_i (df/dq_i dg/dp_i - df/dp_i dg/dq_i)``.
 
@@ -92,12 +103,7 @@ def poisson_bracket(f, g, coordinates, momenta):
     >>> poisson_bracket(x, Lz, [x, y], [px, py])        # L_z generates rotations: {x, L_z} = -y
     -y
     """
-    qs = _symbol_list("coordinates", coordinates)
-    ps = _symbol_list("momenta", momenta)
-    if len(qs) != len(ps):
-        raise ValueError(f"coordinates and momenta must pair up, got {len(qs)} coordinates and {len(ps)} momenta")
-    if set(qs) & set(ps):
-        raise ValueError("a symbol cannot be both a coordinate and a momentum")
+    qs, ps = _canonical_pairs(coordinates, momenta)
     f, g = sp.sympify(f), sp.sympify(g)
     return sp.expand(sum(sp.diff(f, q) * sp.diff(g, p) - sp.diff(f, p) * sp.diff(g, q) for q, p in zip(qs, ps)))
 
@@ -823,12 +829,7 @@ def is_canonical(Q, P, coordinates, momenta) -> bool:
     """
     from ._scales import vanishes_identically
 
-    qs = _symbol_list("coordinates", coordinates)
-    ps = _symbol_list("momenta", momenta)
-    if len(qs) != len(ps):
-        raise ValueError(f"coordinates and momenta must pair up, got {len(qs)} coordinates and {len(ps)} momenta")
-    if set(qs) & set(ps):
-        raise ValueError("a symbol cannot be both a coordinate and a momentum")
+    qs, ps = _canonical_pairs(coordinates, momenta)
     n = len(qs)
     Qs, Ps = _expressions("Q", Q, n), _expressions("P", P, n)
 
