@@ -41,6 +41,7 @@ __all__ = [
     "euler_angles_diagram", "heavy_top", "feynman_plate", "hula_hoop", "inertia_box",
     "cartesian_pendulum_diagram", "bead_on_hoop_diagram", "inverted_pendulum", "driven_damped_pendulum", "foucault_pendulum",
     "poinsot_construction", "chapter_map", "bowl_particle", "virtual_displacement_diagram",
+    "knife_edge_diagram", "rolling_coin_diagram", "rolling_disc_diagram", "ball_on_turntable_diagram",
 ]
 
 INK = "#1a1a1a"            # lines, bodies, masses
@@ -1918,3 +1919,361 @@ def projectile_diagram(*, distance=10.0, flight_time=2.0, g=9.81, epsilon=1.0, t
 
 
 __all__ += ["projectile_diagram"]
+
+
+# ============================================================================ rolling without slipping
+def _heading(phi):
+    return np.array([np.cos(phi), np.sin(phi), 0.0])
+
+
+def knife_edge_diagram(*, x=0.9, y=0.5, phi=0.7, alpha=0.35, camera=(np.radians(24.0), np.radians(-72.0))):
+    """A knife edge (skate) on a plane inclined at ``alpha``, in perspective.
+
+    Plane coordinates: ``x`` down the line of steepest descent, ``y`` across the slope (horizontal),
+    origin on the plane's upper edge; in space the plane point ``(x, y)`` is
+    ``x (cos(alpha), 0, -sin(alpha)) + y (0, 1, 0)``. The blade's heading ``phi`` is measured in the
+    plane from the ``x`` axis (down the slope) towards ``y``; the blade can move along its heading
+    and turn, never sideways: ``x' sin(phi) - y' cos(phi) = 0``, the velocity constraint of the
+    chapter "Rolling without slipping".
+
+    Parameters
+    ----------
+    x, y : float
+        Position of the blade's contact point on the plane (m); ``0 < x < 2``, ``-1 < y < 2``.
+    phi : float
+        Heading of the blade (rad), from the down-slope direction.
+    alpha : float
+        Inclination of the plane (rad), ``0 < alpha < pi/2``.
+    camera : (elev, azim)
+        Viewing direction (rad), see :func:`mechanics.plotting.orthographic_view`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$\\varphi$``, ``$\\alpha$``, ``$m\\mathbf{g}$``,
+        ``$\\mathbf{v}$`` and ``no sideways slip``. Gids: ``"contact"`` (a Circle at the
+        projected contact point), ``"blade"``, ``"velocity"`` (an arrow along the heading),
+        ``"weight"`` (straight down), ``"phi-arc"``. ``fig.geometry`` holds the space vectors
+        ``"down"`` (the plane's ``x`` direction), ``"across"``, ``"heading"`` and ``"contact"``.
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not in ``(0, pi/2)``, ``x`` or ``y`` is outside the drawn plane, or
+        ``phi`` is not finite (the message names the argument).
+
+    Examples
+    --------
+    >>> fig = knife_edge_diagram(phi=0.7, alpha=0.35)
+    >>> geo = fig.geometry
+    >>> round(float(geo["heading"] @ geo["down"]), 6) == round(float(np.cos(0.7)), 6)
+    True
+    >>> round(float(geo["down"][2]), 6) == round(float(-np.sin(0.35)), 6)   # the x axis goes down
+    True
+    """
+    alpha = finite("alpha", alpha)
+    if not 0.0 < alpha < np.pi / 2:
+        raise ValueError(f"alpha must lie in (0, pi/2) (an inclined plane), got {alpha!r}")
+    x, y = finite("x", x), finite("y", y)
+    if not 0.0 < x < 2.0:
+        raise ValueError(f"x must lie in (0, 2) (on the drawn plane), got {x!r}")
+    if not -1.0 < y < 2.0:
+        raise ValueError(f"y must lie in (-1, 2) (on the drawn plane), got {y!r}")
+    phi = _angle("phi", phi)
+    s = _Sketch(size=(4.8, 3.8), camera=camera)
+    down = np.array([np.cos(alpha), 0.0, -np.sin(alpha)])
+    across = np.array([0.0, 1.0, 0.0])
+    normal = np.cross(down, across)                      # (sin a, 0, cos a): up from the plane
+    on = lambda u, v: u * down + v * across             # noqa: E731
+    corners = np.array([on(0, -1.2), on(2.2, -1.2), on(2.2, 2.2), on(0, 2.2)])
+    s.polygon3(corners, facecolor="#eef1f4", edgecolor=INK, lw=0.9, gid="plane")
+    # the inclination: a horizontal dashed line from the foot of the upper edge, the angle alpha
+    foot = on(0, -1.2)
+    s.dashed3(foot, foot + 1.6 * np.array([1.0, 0.0, 0.0]), lw=0.8)
+    s.arc3(foot, (1.0, 0.0, 0.0), down, 1.2, label=r"$\alpha$", label_r=1.15)
+    # plane axes from the origin
+    s.arrow3(on(0, 0), on(0.7, 0), lw=1.0, head=9, gid="x-axis")
+    s.text3(on(0.8, 0) + 0.1 * normal, "$x$")
+    s.arrow3(on(0, 0), on(0, 0.7), lw=1.0, head=9, gid="y-axis")
+    s.text3(on(0, 0.82) + 0.1 * normal, "$y$")
+    P = on(x, y)
+    d = np.cos(phi) * down + np.sin(phi) * across
+    side = np.cross(normal, d)
+    # the blade: a thin plate standing on the plane along d
+    h = 0.12
+    blade = np.array([P - 0.45 * d, P + 0.45 * d, P + 0.4 * d + h * normal, P - 0.45 * d + h * normal])
+    s.polygon3(blade, facecolor="#9fb3c8", edgecolor=INK, lw=1.0, zorder=3, gid="blade")
+    s.dashed3(P, P + 0.6 * down, lw=0.8)
+    s.arc_about(P, normal, down, phi, 0.38, label=r"$\varphi$", gid="phi-arc", label_r=1.35)
+    s.mass(s.p(P), r=0.03, gid="contact")
+    s.arrow3(P + 0.45 * d, P + 0.95 * d, color=MOTION, gid="velocity")
+    s.text3(P + 1.08 * d, r"$\mathbf{v}$", color=MOTION)
+    s.line3(P - 0.2 * side, P + 0.2 * side, color=FORCE, lw=0.9, ls=(0, (2, 2)))
+    s.text3(P + 0.3 * side + 0.05 * d + 0.25 * normal, "no sideways slip", color=FORCE, size=FONT - 3, ha="left")
+    s.arrow3(P + h * normal, P + h * normal + np.array([0, 0, -0.6]), color=FORCE, gid="weight")
+    s.text3(P + h * normal + np.array([-0.05, 0, -0.72]), r"$m\mathbf{g}$", color=FORCE)
+    fig = s.finish()
+    fig.geometry = {"down": down, "across": across, "heading": d, "contact": P}
+    return fig
+
+
+def _disc_geometry(x, y, phi, theta, psi, R):
+    """Contact point, centre, axle ``e3``, line of nodes ``N`` and a spoke of a disc on the floor."""
+    e3 = np.array([np.sin(theta) * np.sin(phi), -np.sin(theta) * np.cos(phi), np.cos(theta)])
+    N = _heading(phi)
+    up = np.cross(e3, N)                                  # in the disc's plane, from contact to centre
+    P = np.array([x, y, 0.0])
+    G = P + R * up
+    # body e1 is N turned by psi about e3 (ZXZ); the spoke is drawn along e1
+    e1 = np.cos(psi) * N + np.sin(psi) * np.cross(e3, N)
+    return P, G, e3, N, up, e1
+
+
+def rolling_coin_diagram(*, x=0.6, y=0.4, phi=0.8, psi=0.9, R=0.5,
+                         camera=(np.radians(24.0), np.radians(-58.0))):
+    """A coin rolling upright on a horizontal floor, in perspective.
+
+    The coin's plane stays vertical. Its contact point is ``(x, y, 0)``; its heading ``phi``
+    (the direction of the horizontal line of nodes ``N = (cos phi, sin phi, 0)``, along which it
+    rolls) is measured from the ``x`` axis; its axle is the body axis
+    ``e3 = (sin phi, -cos phi, 0)`` and ``psi`` its angle of spin about ``e3``, from ``N`` to
+    the marked spoke (the ZXZ Euler angles of the package with ``theta = pi/2``). Rolling
+    without slipping is ``x' = -R psi' cos(phi)``, ``y' = -R psi' sin(phi)``.
+
+    Parameters
+    ----------
+    x, y : float
+        Contact point (m).
+    phi : float
+        Heading (rad), from the ``x`` axis.
+    psi : float
+        Spin angle (rad) of the marked spoke.
+    R : float
+        Radius of the coin (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$R$``, ``$\\varphi$``, ``$\\psi$``, ``$\\mathbf{v}$``,
+        ``$\\mathbf{e}_3$`` and ``$(x, y)$``. Gids: ``"contact"`` and ``"centre"`` (Circles at
+        the projected points), ``"rim"``, ``"spoke"``, ``"velocity"`` (along ``N``),
+        ``"axle"`` (along ``e3``), ``"phi-arc"``, ``"psi-arc"``.
+
+    Raises
+    ------
+    ValueError
+        If ``R`` is not positive or an angle or coordinate is not finite.
+
+    Examples
+    --------
+    >>> fig = rolling_coin_diagram(phi=0.8, R=0.5)
+    >>> _, screen = fig.camera
+    >>> c = [a.center for a in fig.findobj(Circle) if a.get_gid() == "centre"][0]
+    >>> bool(np.allclose(c, np.array([0.6, 0.4, 0.5]) @ screen))   # the centre is R above the contact
+    True
+    """
+    x, y = finite("x", x), finite("y", y)
+    phi, psi = _angle("phi", phi), _angle("psi", psi)
+    R = positive("R", R)
+    s = _Sketch(size=(4.6, 3.8), camera=camera)
+    P, G, e3, N, up, e1 = _disc_geometry(x, y, phi, np.pi / 2, psi, R)
+    span = max(abs(x), abs(y)) + 2 * R
+    o = np.zeros(3)
+    s.polygon3(np.array([(-0.3 * R, -0.3 * R, 0), (span, -0.3 * R, 0), (span, span, 0), (-0.3 * R, span, 0)]),
+               facecolor="#f2f2ee", edgecolor=REF, lw=0.6, zorder=0, gid="floor")
+    s.axes3(length=0.55 * span, origin=o)
+    s.dashed3(P, P + np.array([0.8 * R, 0, 0]), lw=0.8)
+    s.arc_about(P, (0, 0, 1), (1, 0, 0), phi, 0.55 * R, label=r"$\varphi$", gid="phi-arc", label_r=1.35)
+    rim = s.circle3(G, e3, R)
+    s.polygon3(rim, facecolor=BODY_FILL, edgecolor=INK, lw=1.2, alpha=0.85, zorder=2, gid="rim")
+    s.line3(G, G + R * e1, color=INK, lw=1.4, gid="spoke", zorder=4)
+    s.dashed3(G, G + 0.8 * R * N, lw=0.8, zorder=4)
+    s.arc_about(G, e3, N, psi, 0.45 * R, label=r"$\psi$", gid="psi-arc", label_r=1.45)
+    s.line3(G, P, color=ANGLE, lw=0.9, zorder=4)
+    s.text3(0.5 * (G + P) - 0.18 * R * N, "$R$", color=ANGLE)
+    s.mass(s.p(G), r=0.03 * R, gid="centre")
+    s.mass(s.p(P), r=0.05 * R, gid="contact")
+    s.text3(P - 0.35 * R * N - 0.2 * R * e3, "$(x, y)$", size=FONT - 1)
+    s.arrow3(G, G + 0.9 * R * e3, color=INK, lw=1.0, head=9, gid="axle", zorder=4)
+    s.text3(G + 1.1 * R * e3, r"$\mathbf{e}_3$")
+    s.arrow3(P + R * N, P + 1.8 * R * N, color=MOTION, gid="velocity")
+    s.text3(P + 2.0 * R * N, r"$\mathbf{v}$", color=MOTION)
+    return s.finish()
+
+
+def rolling_disc_diagram(*, phi=0.6, theta=1.15, psi=0.7, R=0.5, camera=(np.radians(16.0), np.radians(-8.0))):
+    """A disc rolling on a horizontal floor, tilted, in perspective, with its ZXZ Euler angles.
+
+    The contact point is at the origin. The disc's axle (body axis ``e3``, normal to its plane) is
+    ``e3 = (sin theta sin phi, -sin theta cos phi, cos theta)``: ``theta`` is the angle between
+    the vertical ``z`` and ``e3`` (``theta = pi/2`` is upright), ``phi`` the heading of the
+    horizontal line of nodes ``N = (cos phi, sin phi, 0)`` (the direction in which the disc
+    rolls), measured from ``x``, and ``psi`` the spin about ``e3``, from ``N`` to the marked spoke
+    (the package's ZXZ convention, rows of :func:`mechanics.rotations.euler_matrix`). The centre
+    is ``G = P + R (e3 x N)``, at height ``R sin theta``.
+
+    Parameters
+    ----------
+    phi : float
+        Heading (rad).
+    theta : float
+        Angle of the axle from the vertical (rad), ``0 < theta < pi``.
+    psi : float
+        Spin angle (rad).
+    R : float
+        Radius (m), > 0.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\theta$``, ``$\\varphi$``, ``$\\psi$``,
+        ``$\\mathbf{e}_3$``, ``$N$``, ``$G$``, ``$P$``, ``$R$``, ``$m\\mathbf{g}$`` and
+        ``$\\mathbf{F}$``. Gids: ``"centre"`` and ``"contact"`` (Circles), ``"axle"`` (an arrow
+        from ``G`` along ``e3``), ``"nodes"`` (the line of nodes), ``"rim"``, ``"spoke"``,
+        ``"weight"``, ``"contact-force"``, ``"theta-arc"``.
+
+    Raises
+    ------
+    ValueError
+        If ``theta`` is not in ``(0, pi)``, ``R`` is not positive or an angle is not finite.
+
+    Examples
+    --------
+    >>> fig = rolling_disc_diagram(theta=1.15, R=0.5)
+    >>> _, screen = fig.camera
+    >>> G = [a.center for a in fig.findobj(Circle) if a.get_gid() == "centre"][0]
+    >>> centre = np.array([-np.sin(0.6) * np.cos(1.15), np.cos(0.6) * np.cos(1.15), np.sin(1.15)]) * 0.5
+    >>> bool(np.allclose(G, centre @ screen))
+    True
+    """
+    phi, psi = _angle("phi", phi), _angle("psi", psi)
+    theta = finite("theta", theta)
+    if not 0.0 < theta < np.pi:
+        raise ValueError(f"theta must lie in (0, pi) (the disc above the floor), got {theta!r}")
+    R = positive("R", R)
+    s = _Sketch(size=(4.6, 4.2), camera=camera)
+    P, G, e3, N, up, e1 = _disc_geometry(0.0, 0.0, phi, theta, psi, R)
+    span = 1.5 * R
+    s.polygon3(np.array([(-span, -span, 0), (span, -span, 0), (span, span, 0), (-span, span, 0)]),
+               facecolor="#f2f2ee", edgecolor=REF, lw=0.6, zorder=0, gid="floor")
+    s.dashed3(P, (1.1 * span, 0, 0), lw=0.8)
+    s.text3((1.2 * span, 0, 0), "$x$", color=REF, size=FONT - 1)
+    s.dashed3(P, (0, 1.1 * span, 0), lw=0.8)
+    s.text3((0, 1.2 * span, 0), "$y$", color=REF, size=FONT - 1)
+    s.line3(P - 1.2 * R * N, P + 1.3 * R * N, color=REF, lw=0.9, gid="nodes")
+    s.text3(P + 1.42 * R * N, "$N$", color=REF)
+    s.arc_about(P, (0, 0, 1), (1, 0, 0), phi, 0.7 * R, label=r"$\varphi$", label_r=1.3)
+    rim = s.circle3(G, e3, R)
+    s.polygon3(rim, facecolor=BODY_FILL, edgecolor=INK, lw=1.2, alpha=0.85, zorder=2, gid="rim")
+    s.line3(G, G + R * e1, color=INK, lw=1.4, gid="spoke", zorder=4)
+    s.dashed3(G, G + 0.9 * R * N, lw=0.8, zorder=4)
+    s.arc_about(G, e3, N, psi, 0.4 * R, label=r"$\psi$", label_r=1.5)
+    s.line3(P, G, color=ANGLE, lw=0.9, zorder=4)
+    s.text3(0.5 * (P + G) + 0.15 * R * N, "$R$", color=ANGLE)
+    s.dashed3(G, G + np.array([0, 0, 0.9 * R]), lw=0.8, zorder=4)
+    s.text3(G + np.array([0, 0, 1.05 * R]), "$z$", color=REF, size=FONT - 1)
+    s.arrow3(G, G + 0.9 * R * e3, color=INK, lw=1.1, head=9, gid="axle", zorder=5)
+    s.text3(G + 1.08 * R * e3, r"$\mathbf{e}_3$")
+    s.arc3(G, (0, 0, 1), e3, 0.5 * R, label=r"$\theta$", gid="theta-arc", label_r=1.35)
+    s.mass(s.p(G), r=0.03 * R, gid="centre")
+    s.text3(G - 0.2 * R * N - 0.1 * R * up, "$G$", size=FONT - 1)
+    s.mass(s.p(P), r=0.04 * R, gid="contact")
+    s.text3(P - 0.25 * R * N - 0.05 * R * up, "$P$", size=FONT - 1)
+    s.arrow3(G, G + np.array([0, 0, -0.75 * R]), color=FORCE, gid="weight", zorder=5)
+    s.text3(G + np.array([0, 0, -0.85 * R]) + 0.22 * R * N, r"$m\mathbf{g}$", color=FORCE)
+    Fc = np.array([0, 0, 0.55 * R]) - 0.35 * R * N
+    s.arrow3(P, P + Fc, color=FORCE, gid="contact-force", zorder=5)
+    s.text3(P + 1.2 * Fc - 0.1 * R * N, r"$\mathbf{F}$", color=FORCE)
+    return s.finish()
+
+
+def ball_on_turntable_diagram(*, x=0.45, y=0.25, a=0.12, table=1.0, Omega=1.0,
+                              camera=(np.radians(28.0), np.radians(-60.0))):
+    """A ball rolling on a horizontal turntable that turns at the rate ``Omega`` about ``z``.
+
+    The table is the disc ``x^2 + y^2 <= table^2`` in the plane ``z = 0``, turning
+    counter-clockwise seen from above for ``Omega > 0``; the ball's centre is at ``(x, y, a)``.
+    Rolling without slipping makes the ball's contact point move with the table:
+    ``v - a omega x z = Omega z x (x, y, 0)``. A uniform sphere then circles at the rate
+    ``2 Omega / 7`` about a fixed centre (drawn dashed, through the ball, about the point
+    ``(0.6 x, 0.6 y)`` for illustration).
+
+    Parameters
+    ----------
+    x, y : float
+        Horizontal position of the ball's centre (m), inside the table.
+    a : float
+        Radius of the ball (m), ``0 < a < table / 3``.
+    table : float
+        Radius of the table (m), > 0.
+    Omega : float
+        Rate of the table (rad/s), non-zero; its sign sets the drawn sense of rotation.
+    camera : (elev, azim)
+        Viewing direction (rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$z$``, ``$\\Omega$``, ``$a$``, ``$\\boldsymbol{\\omega}$``
+        and ``$2\\Omega/7$``. Gids: ``"ball"`` (a Circle at the projected centre), ``"table"``,
+        ``"table-spin"``, ``"path"``, ``"omega"``.
+
+    Raises
+    ------
+    ValueError
+        If ``table`` or ``a`` is not positive, ``a >= table/3``, the ball is off the table or
+        ``Omega`` is zero.
+
+    Examples
+    --------
+    >>> fig = ball_on_turntable_diagram(x=0.45, y=0.25, a=0.12)
+    >>> _, screen = fig.camera
+    >>> c = [b.center for b in fig.findobj(Circle) if b.get_gid() == "ball"][0]
+    >>> bool(np.allclose(c, np.array([0.45, 0.25, 0.12]) @ screen))
+    True
+    """
+    table = positive("table", table)
+    a = positive("a", a)
+    if a >= table / 3:
+        raise ValueError(f"a (ball radius) must be smaller than table/3 = {table / 3:g}, got {a!r}")
+    x, y = finite("x", x), finite("y", y)
+    if np.hypot(x, y) > table - a:
+        raise ValueError(f"(x, y) must lie on the table: sqrt(x^2 + y^2) <= table - a, got ({x!r}, {y!r})")
+    Omega = finite("Omega", Omega)
+    if Omega == 0.0:
+        raise ValueError("Omega must be non-zero (the table turns)")
+    s = _Sketch(size=(4.8, 3.8), camera=camera)
+    o = np.zeros(3)
+    rim = s.circle3(o, (0, 0, 1), table)
+    s.polygon3(rim, facecolor="#eef1f4", edgecolor=INK, lw=1.0, zorder=0, gid="table")
+    s.line3((0, 0, -0.35 * table), (0, 0, 0), color=INK, lw=2.0, zorder=0)
+    s.arrow3(o, (0, 0, 0.75 * table), lw=1.0, head=9, gid="z-axis")
+    s.text3((0, 0, 0.85 * table), "$z$")
+    for k, lab in ((0, "$x$"), (1, "$y$")):
+        tip = 1.15 * table * np.eye(3)[k]
+        s.dashed3(o, tip, lw=0.8)
+        s.text3(1.23 * table * np.eye(3)[k], lab, color=REF, size=FONT - 1)
+    sweep = 1.3 * np.pi * np.sign(Omega)
+    pts = s.spin3((0, 0, 0.45 * table), (0, 0, 1), 0.16 * table, start=-0.5 * np.pi, sweep=sweep, gid="table-spin")
+    s.text3(pts[0] + np.array([0.0, -0.12 * table, 0.0]), r"$\Omega$", color=MOTION)
+    centre = np.array([0.6 * x, 0.6 * y, a])
+    rho = np.hypot(x - centre[0], y - centre[1])
+    s.curve3(s.circle3(centre, (0, 0, 1), rho), color=MOTION, lw=0.9, ls=(0, (3, 2)), gid="path")
+    s.text3(centre + rho * np.array([np.cos(-2.3), np.sin(-2.3), 0.0]) * 1.5, r"$2\Omega/7$", color=MOTION)
+    C = np.array([x, y, a])
+    ball = Circle(tuple(s.p(C)), a, facecolor="#c8d6e5", edgecolor=INK, lw=1.1, zorder=5)
+    ball.set_gid("ball")
+    s.ax.add_patch(ball)
+    s._track(s.p(C) + a, s.p(C) - a)
+    s.line3(C, C + np.array([0, 0, -a]), color=ANGLE, lw=0.9, zorder=6)
+    s.text3(C + np.array([0.0, 0.0, -0.5 * a]) + 0.45 * a * np.array([np.cos(0.3), np.sin(0.3), 0]), "$a$",
+            color=ANGLE)
+    tangent = np.array([-(y - centre[1]), x - centre[0], 0.0]) / rho
+    w_dir = np.cross(np.array([0, 0, 1.0]), tangent)   # rolling along the tangent: omega = z x v / a
+    s.arrow3(C, C + 2.2 * a * w_dir, color=MOTION, lw=1.1, head=9, gid="omega", zorder=6)
+    s.text3(C + 2.6 * a * w_dir, r"$\boldsymbol{\omega}$", color=MOTION)
+    return s.finish()
