@@ -2242,7 +2242,7 @@ def ball_on_turntable_diagram(*, x=0.45, y=0.25, a=0.12, table=1.0, Omega=1.0,
         raise ValueError(f"a (ball radius) must be smaller than table/3 = {table / 3:g}, got {a!r}")
     x, y = finite("x", x), finite("y", y)
     if np.hypot(x, y) > table - a:
-        raise ValueError(f"(x, y) must lie on the table: sqrt(x^2 + y^2) <= table - a, got ({x!r}, {y!r})")
+        raise ValueError(f"x, y must lie on the table: sqrt(x^2 + y^2) <= table - a, got ({x!r}, {y!r})")
     Omega = finite("Omega", Omega)
     if Omega == 0.0:
         raise ValueError("Omega must be non-zero (the table turns)")

@@ -62,6 +62,13 @@ EXPECTED = {
                            r"$q^* + \varepsilon\eta$"},
     "virtual_displacement_diagram": {"$m$", r"$\delta\mathbf{r}$", r"$\mathbf{C}$", r"$g(\mathbf{r}) = 0$",
                                      "tangent line", r"$\mathbf{C}\cdot\delta\mathbf{r} = 0$"},
+    "knife_edge_diagram": {"$x$", "$y$", r"$\varphi$", r"$\alpha$", r"$m\mathbf{g}$", r"$\mathbf{v}$",
+                           "no sideways slip"},
+    "rolling_coin_diagram": {"$x$", "$y$", "$z$", "$R$", r"$\varphi$", r"$\psi$", r"$\mathbf{v}$",
+                             r"$\mathbf{e}_3$", "$(x, y)$"},
+    "rolling_disc_diagram": {"$x$", "$y$", "$z$", r"$\theta$", r"$\varphi$", r"$\psi$", r"$\mathbf{e}_3$", "$N$",
+                             "$G$", "$P$", "$R$", r"$m\mathbf{g}$", r"$\mathbf{F}$"},
+    "ball_on_turntable_diagram": {"$x$", "$y$", "$z$", r"$\Omega$", "$a$", r"$\boldsymbol{\omega}$", r"$2\Omega/7$"},
 }
 
 
@@ -379,3 +386,88 @@ def test_virtual_displacement_is_tangent_and_the_constraint_force_normal(x, curv
     assert gap < curvature * d**2                              # |curve - tangent| ~ k d^2 / 2
     geo = fig.geometry
     assert np.allclose(geo["point"], P) and np.isclose(geo["tangent"] @ geo["normal"], 0.0)
+
+
+# -- rolling without slipping (chapter "Rolling without slipping") -------------------------------------
+def _e3(phi, theta):
+    return np.array([np.sin(theta) * np.sin(phi), -np.sin(theta) * np.cos(phi), np.cos(theta)])
+
+
+@pytest.mark.parametrize("phi, alpha", [(0.7, 0.35), (-1.2, 0.8), (2.5, 0.1)])
+def test_knife_edge_moves_along_its_heading_on_the_inclined_plane(phi, alpha):
+    fig = diagrams.knife_edge_diagram(x=0.9, y=0.5, phi=phi, alpha=alpha)
+    _, screen = fig.camera
+    geo = fig.geometry
+    down, across, d = geo["down"], geo["across"], geo["heading"]
+    assert np.allclose(down, [np.cos(alpha), 0.0, -np.sin(alpha)]) and np.allclose(across, [0, 1, 0])
+    assert np.allclose(d, np.cos(phi) * down + np.sin(phi) * across)
+    assert np.allclose(geo["contact"], 0.9 * down + 0.5 * across)
+    assert np.allclose(centre(fig, "contact"), geo["contact"] @ screen)
+    v = arrow_end(fig, "velocity") - (geo["contact"] + 0.45 * d) @ screen
+    assert np.allclose(v, 0.5 * d @ screen)                   # along the blade: no sideways component
+    w = arrow_end(fig, "weight") - (geo["contact"] + 0.12 * np.cross(down, across)) @ screen
+    assert np.allclose(w, np.array([0, 0, -0.6]) @ screen)   # straight down
+
+
+@pytest.mark.parametrize("phi, theta, psi", [(0.6, 1.15, 0.7), (-0.8, np.pi / 2, 2.0), (2.0, 2.0, -1.0)])
+def test_rolling_disc_follows_the_zxz_convention(phi, theta, psi):
+    R = 0.5
+    fig = diagrams.rolling_disc_diagram(phi=phi, theta=theta, psi=psi, R=R)
+    _, screen = fig.camera
+    e3 = euler_matrix(phi, theta, psi)[2]
+    assert np.allclose(e3, _e3(phi, theta))
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    G = R * np.cross(e3, N)
+    assert np.isclose(G[2], R * np.sin(theta))                 # the centre is R sin(theta) above the floor
+    assert np.allclose(centre(fig, "centre"), G @ screen)
+    assert np.allclose(centre(fig, "contact"), np.zeros(2))
+    assert np.allclose(arrow_end(fig, "axle"), (G + 0.9 * R * e3) @ screen)
+    spoke = np.column_stack(by_gid(fig, "spoke").get_data())
+    assert np.allclose(spoke[-1], (G + R * euler_matrix(phi, theta, psi)[0]) @ screen)   # body e1
+    with pytest.raises(ValueError, match="theta"):
+        diagrams.rolling_disc_diagram(theta=0.0)
+
+
+def test_rolling_coin_is_upright_and_rolls_along_its_heading():
+    phi, R = 0.8, 0.5
+    fig = diagrams.rolling_coin_diagram(x=0.6, y=0.4, phi=phi, psi=0.9, R=R)
+    _, screen = fig.camera
+    assert np.allclose(centre(fig, "contact"), np.array([0.6, 0.4, 0.0]) @ screen)
+    assert np.allclose(centre(fig, "centre"), np.array([0.6, 0.4, R]) @ screen)
+    N = np.array([np.cos(phi), np.sin(phi), 0.0])
+    assert np.allclose(arrow_end(fig, "velocity"), (np.array([0.6, 0.4, 0.0]) + 1.8 * R * N) @ screen)
+    assert np.allclose(arrow_end(fig, "axle"), (np.array([0.6, 0.4, R]) + 0.9 * R * _e3(phi, np.pi / 2)) @ screen)
+
+
+def test_ball_on_turntable_geometry():
+    fig = diagrams.ball_on_turntable_diagram(x=0.45, y=0.25, a=0.12)
+    _, screen = fig.camera
+    C = np.array([0.45, 0.25, 0.12])
+    assert np.allclose(centre(fig, "ball"), C @ screen)
+    # omega is horizontal and perpendicular to the drawn path's tangent (rolling along the path)
+    centre_path = np.array([0.27, 0.15])
+    tangent = np.array([-(0.25 - 0.15), 0.45 - 0.27, 0.0])
+    w = np.cross([0, 0, 1.0], tangent / np.linalg.norm(tangent))
+    assert np.allclose(arrow_end(fig, "omega"), (C + 2.2 * 0.12 * w) @ screen)
+    assert np.isclose(w @ tangent, 0.0) and w[2] == 0.0
+    assert np.linalg.norm(centre_path) < 1.0
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: diagrams.knife_edge_diagram(alpha=0.0), "alpha"),
+    (lambda: diagrams.knife_edge_diagram(alpha=2.0), "alpha"),
+    (lambda: diagrams.knife_edge_diagram(x=3.0), "x"),
+    (lambda: diagrams.knife_edge_diagram(y=-2.0), "y"),
+    (lambda: diagrams.knife_edge_diagram(phi=float("nan")), "phi"),
+    (lambda: diagrams.rolling_coin_diagram(R=0.0), "R"),
+    (lambda: diagrams.rolling_coin_diagram(psi=float("inf")), "psi"),
+    (lambda: diagrams.rolling_disc_diagram(theta=np.pi), "theta"),
+    (lambda: diagrams.rolling_disc_diagram(R=-1.0), "R"),
+    (lambda: diagrams.ball_on_turntable_diagram(a=0.5), "a"),
+    (lambda: diagrams.ball_on_turntable_diagram(table=-1.0), "table"),
+    (lambda: diagrams.ball_on_turntable_diagram(x=2.0), "x, y"),
+    (lambda: diagrams.ball_on_turntable_diagram(Omega=0.0), "Omega"),
+])
+def test_rolling_diagrams_bad_input(call, name):
+    with pytest.raises(ValueError, match=name):
+        call()
