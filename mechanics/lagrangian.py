@@ -745,7 +745,9 @@ class LagrangianSystem:
         With numbers for the equilibrium and every parameter, a numeric
         :class:`~mechanics.NormalModes`; with ``parameter_values=None`` (or symbols in the
         equilibrium or the values), the closed form, a
-        :class:`~mechanics.small_oscillations.SymbolicNormalModes`. See
+        :class:`~mechanics.small_oscillations.SymbolicNormalModes`. Terms of ``L`` linear in the
+        velocities that act as gyroscopic (Coriolis, magnetic) forces are included: the modes then
+        solve ``(lambda^2 M + lambda G + K) s = 0``. See
         :func:`mechanics.small_oscillations.normal_modes`, which this calls.
 
         Examples
@@ -809,8 +811,8 @@ class LagrangianSystem:
         entry ``M_cr != 0``), ``-R`` has terms linear in the remaining velocities,
         ``p_c (M_cc^{-1} M_cr q_r')``. With one remaining coordinate they are a total time
         derivative and do not matter; with several they can act as gyroscopic (Coriolis-like)
-        forces, and :meth:`normal_modes` then refuses the system with a clear message (the modes
-        of such systems solve a quadratic eigenproblem, a later feature).
+        forces, and :meth:`normal_modes` then solves the quadratic eigenproblem
+        ``(lambda^2 M + lambda G + K) s = 0`` (the sleeping top after eliminating its spin angle).
 
         Examples
         --------

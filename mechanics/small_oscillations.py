@@ -18,6 +18,19 @@ equilibrium (the generalised force compared with the terms it is made of), wheth
 ``omega^2`` is zero (compared with the scale of ``M^{-1} K``), whether there are gyroscopic
 terms. Multiplying the Lagrangian by ``1e-12``, or writing it in electron units, changes no answer.
 
+Terms of ``L`` linear in the velocities, ``b(q) . q'``, add a gyroscopic (Coriolis or magnetic)
+force: the linearised equations become
+
+.. math:: M\\, \\ddot x + G\\, \\dot x + K x = 0, \\qquad
+          G_{ij} = \\partial b_i/\\partial q_j - \\partial b_j/\\partial q_i \\;(G^T = -G),
+
+and the modes ``x = Re(s e^{lambda t})`` solve the quadratic eigenproblem
+``(lambda^2 M + lambda G + K) s = 0``, here through its ``2n`` first-order (companion) form. With
+``lambda = i omega`` the matrix ``K - omega^2 M + i omega G`` is Hermitian and its determinant a
+real polynomial of degree ``n`` in ``omega^2``: its ``n`` roots are the ``omega_squared`` of the
+modes, real and positive when the equilibrium is stable, which a maximum of ``U`` can then be
+(the sleeping top). Only the symmetric part of ``b``'s derivative, a total time derivative, drops out.
+
 :func:`normal_modes` with numbers returns a :class:`NormalModes`; with parameters left as
 symbols (``parameter_values=None``) or a symbolic equilibrium, the closed form, a
 :class:`SymbolicNormalModes`. To linearise about a steady motion (a circular orbit, a steady
@@ -45,25 +58,41 @@ __all__ = ["NormalModes", "SymbolicNormalModes", "normal_modes"]
 EQUILIBRIUM_RTOL = 1e-9
 #: ``omega^2`` is a zero mode when ``|omega^2|`` is at most this fraction of the scale of ``M^{-1} K``.
 ZERO_MODE_RTOL = 1e-10
+#: With gyroscopic terms, an eigenvalue ``lambda`` is on the imaginary axis (a stable mode) when
+#: ``|Re lambda|`` is at most this fraction of the system's frequency scale ``omega_s`` (the largest
+#: of ``sqrt`` of the scale of ``M^{-1} K``, the scale of ``M^{-1} G`` and ``max |lambda|``).
+STABILITY_RTOL = 1e-8
 
 
 @dataclass(frozen=True)
 class NormalModes:
     """Normal modes of a Lagrangian system about an equilibrium at rest.
 
-    The linearised equations are ``M x'' + K x = 0`` for ``x = q - q0``; the modes solve
-    ``K s = omega^2 M s``.
+    The linearised equations are ``M x'' + G x' + K x = 0`` for ``x = q - q0``, with ``G``
+    antisymmetric (gyroscopic terms, 0 when ``L`` has no velocity-linear terms that act as
+    forces). Without gyroscopic terms the modes solve ``K s = omega^2 M s`` (real shapes); with
+    them, ``(lambda^2 M + lambda G + K) s = 0`` with ``omega^2 = -lambda^2`` (complex shapes in
+    general: a circular or elliptic motion, ``x = Re(s e^{i omega t})``).
 
     Attributes
     ----------
     omega_squared : ndarray, shape (n,)
-        Eigenvalues ``omega^2`` in ascending order, in (rad/s)^2 (for time in s). An ``omega^2``
-        within round-off of 0 (relative to the scale of ``M^{-1} K``) is a zero mode and is set
-        to exactly 0.
+        ``omega^2`` of each mode (``lambda = i omega`` its eigenvalue), in (rad/s)^2 (for time in s),
+        ascending (by real part, then imaginary part). An ``omega^2`` within round-off of 0
+        (relative to the scale of ``M^{-1} K``, and of ``(M^{-1} G)^2`` with gyroscopic terms) is a
+        zero mode and is set to exactly 0. Without gyroscopic terms these are the eigenvalues of
+        ``M^{-1} K``, real; with them, the ``n`` roots of the real polynomial
+        ``det(K - omega^2 M + i omega G)`` in ``omega^2``: real and ``>= 0`` for stable modes, real
+        and negative for a mode that grows without oscillating, and a complex-conjugate pair for a
+        growing oscillation (then the array is complex).
     shapes : ndarray, shape (n, n)
-        Mode shapes as columns, in the order of ``omega_squared``, normalised so that
-        ``S^T M S = 1`` (then ``S^T K S = diag(omega^2)``); the sign of each column is chosen
-        so that its largest entry is positive.
+        Mode shapes as columns, in the order of ``omega_squared``. Without gyroscopic terms real,
+        normalised so that ``S^T M S = 1`` (then ``S^T K S = diag(omega^2)``), the sign of each
+        column chosen so that its largest entry is positive. With gyroscopic terms the
+        eigenvector ``s`` of the mode's ``lambda`` (``Im lambda >= 0``), normalised so that
+        ``s^H M s = 1`` with the phase that makes its largest entry real and positive; the array is
+        complex if some mode's shape is (a column that is real up to round-off is made exactly
+        real), real otherwise.
     mass_matrix, stiffness_matrix : ndarray, shape (n, n)
         ``M`` and ``K`` at the equilibrium.
     equilibrium : ndarray, shape (n,)
@@ -73,14 +102,25 @@ class NormalModes:
     zero_modes : tuple of int
         Indices (into ``omega_squared``) of the zero modes: ``omega^2 = 0``, frequency 0,
         neutral (they do not make the equilibrium unstable in the linear sense).
+    gyroscopic_matrix : ndarray, shape (n, n)
+        ``G`` (antisymmetric) at the equilibrium, in the units of ``M`` per second; all zeros for
+        a system without gyroscopic terms.
+    eigenvalues : ndarray, shape (n,), complex
+        The eigenvalue ``lambda`` of each mode, in 1/s, in the order of ``omega_squared``: the
+        root of ``lambda^2 = -omega^2`` with ``Im lambda > 0``, or ``Re lambda >= 0`` when it is
+        real (a growing mode). The other ``n`` eigenvalues of the companion form are ``-lambda``;
+        with gyroscopic terms also ``conj(lambda)`` for a growing oscillation.
 
     Notes
     -----
-    ``stable`` is linear stability. A zero mode decides nothing about the nonlinear motion
-    (higher-order terms of ``U`` do: at the bifurcation of a bead on a spinning hoop, where
-    ``omega^2 = g/R``, the bottom is stable through its quartic term). The criterion "stable
-    when ``U`` has a minimum" holds for Lagrangians without velocity-linear (gyroscopic or
-    magnetic) terms only, which :func:`normal_modes` refuses.
+    ``stable`` is linear (spectral) stability: every eigenvalue on the imaginary axis. A zero
+    mode decides nothing about the nonlinear motion (higher-order terms of ``U`` do: at the
+    bifurcation of a bead on a spinning hoop, where ``omega^2 = g/R``, the bottom is stable
+    through its quartic term). The criterion "stable when ``U`` has a minimum" holds for
+    Lagrangians without gyroscopic (velocity-linear) forces only: a gyroscopic force can
+    stabilise a maximum of ``U`` with an even number of unstable directions (the sleeping top,
+    the Lagrange points L4 and L5), and an odd number it cannot (``det K < 0``). A gyroscopically
+    stabilised maximum is not stable against dissipation, which these modes leave out.
 
     Examples
     --------
@@ -97,6 +137,19 @@ class NormalModes:
     array([ 9.81, 13.81])
     >>> modes.frequencies.round(4), modes.stable, modes.zero_modes
     (array([3.1321, 3.7162]), True, ())
+
+    A charge (mass 1, charge 1) in a magnetic field ``B = 3`` along z and a harmonic trap
+    ``k = 4`` in the plane: the gyroscopic term splits the trap frequency 2 into
+    ``sqrt(k + B^2/4) -+ B/2 = 1, 4``, two circular modes of opposite senses:
+
+    >>> x, y = sp.Function("x")(t), sp.Function("y")(t)
+    >>> L = (x.diff(t)**2 + y.diff(t)**2) / 2 + 3.0 / 2 * (x * y.diff(t) - y * x.diff(t)) - 4.0 * (x**2 + y**2) / 2
+    >>> modes = LagrangianSystem(L, [x, y], t).normal_modes([0.0, 0.0], {})
+    >>> modes.frequencies.round(12), modes.stable
+    (array([1., 4.]), True)
+    >>> (modes.shapes * 2**0.5).round(12)
+    array([[1.+0.j, 1.+0.j],
+           [0.-1.j, 0.+1.j]])
     """
 
     omega_squared: np.ndarray
@@ -106,31 +159,78 @@ class NormalModes:
     equilibrium: np.ndarray
     coordinates: list = field(default_factory=list)
     zero_modes: tuple = ()
+    gyroscopic_matrix: np.ndarray | None = None
+    eigenvalues: np.ndarray | None = None
+
+    def __post_init__(self):
+        n = np.asarray(self.equilibrium).size
+        if self.gyroscopic_matrix is None:
+            object.__setattr__(self, "gyroscopic_matrix", np.zeros((n, n)))
+        if self.eigenvalues is None:
+            w2 = np.asarray(self.omega_squared, dtype=float)
+            root = np.sqrt(np.abs(w2))  # i omega for omega^2 > 0, the growth rate for omega^2 < 0
+            object.__setattr__(self, "eigenvalues", np.where(w2 >= 0, 1j * root, root + 0j))
+
+    @property
+    def gyroscopic(self) -> bool:
+        """True if the linearised equations have a gyroscopic term (``G != 0``)."""
+        return bool(np.any(self.gyroscopic_matrix))
+
+    def _frequency_scale(self) -> float:
+        d = np.sqrt(np.abs(np.diag(self.mass_matrix)))
+        dd = np.outer(d, d)
+        return max(float(np.sqrt(np.abs(self.stiffness_matrix / dd).max())),
+                   float(np.abs(self.gyroscopic_matrix / dd).max()),
+                   float(np.abs(self.eigenvalues).max(initial=0.0)))
+
+    @property
+    def growth_rates(self) -> np.ndarray:
+        """``Re lambda`` of each mode in 1/s (``>= 0``; 0 for a stable or zero mode), in the order of
+        ``omega_squared``: small displacements along an unstable mode grow like ``exp(rate t)``."""
+        if not self.gyroscopic:
+            w2 = np.asarray(self.omega_squared, dtype=float)
+            return np.sqrt(np.where(w2 < 0, -w2, 0.0))
+        return np.abs(self.eigenvalues.real)
 
     @property
     def stable(self) -> bool:
-        """True if every ``omega^2 >= 0`` (no exponentially growing mode; zero modes are neutral)."""
-        return bool(np.all(self.omega_squared >= 0))
+        """True if no mode grows: every ``omega^2 >= 0`` (zero modes are neutral), i.e. every eigenvalue
+        ``lambda`` on the imaginary axis (with gyroscopic terms: ``|Re lambda|`` at most
+        ``STABILITY_RTOL = 1e-8`` of the system's frequency scale)."""
+        if not self.gyroscopic:
+            return bool(np.all(self.omega_squared >= 0))
+        return not bool(np.any(self.growth_rates > 0))
 
     @property
     def frequencies(self) -> np.ndarray:
         """Angular frequencies ``omega = sqrt(omega^2)`` in rad/s, ascending (exactly 0 for a zero mode).
 
+        With gyroscopic terms, the ``n`` positive frequencies ``Im lambda`` of the modes (the other
+        ``n`` eigenvalues are ``-i omega``).
+
         Raises
         ------
         ValueError
-            If some ``omega^2 < 0`` (an unstable equilibrium); the message names the mode and its
-            growth rate ``sqrt(-omega^2)``.
+            If some mode grows (an unstable equilibrium: ``omega^2 < 0``, or complex with
+            gyroscopic terms); the message names the mode and its growth rate ``Re lambda``.
         """
-        bad = np.flatnonzero(self.omega_squared < 0)
+        rates = self.growth_rates
+        bad = np.flatnonzero(rates > 0)
         if bad.size:
-            i = int(bad[0])
-            rate = np.sqrt(-self.omega_squared[i])
+            i = int(bad[np.argmax(rates[bad])]) if self.gyroscopic else int(bad[0])
+            rate = rates[i]
+            if self.gyroscopic:
+                lam = self.eigenvalues[i]
+                what = (f"mode {i + 1} has eigenvalue lambda = {lam.real:.6g}{lam.imag:+.6g}i off the imaginary "
+                        f"axis (omega^2 = {complex(self.omega_squared[i]):.6g})")
+            else:
+                what = f"mode {i + 1} has omega^2 = {self.omega_squared[i]:.6g} < 0"
             raise ValueError(
-                f"mode {i + 1} has omega^2 = {self.omega_squared[i]:.6g} < 0 (shape "
-                f"{np.array2string(self.shapes[:, i], precision=4)}): the equilibrium is unstable along it, "
-                f"small displacements grow like exp({rate:.6g} t) (growth rate {rate:.6g} 1/s); "
+                f"{what} (shape {np.array2string(self.shapes[:, i], precision=4)}): the equilibrium is unstable "
+                f"along it, small displacements grow like exp({rate:.6g} t) (growth rate {rate:.6g} 1/s); "
                 "it has no frequency")
+        if self.gyroscopic:
+            return np.abs(self.eigenvalues.imag)
         return np.sqrt(self.omega_squared)
 
     @property
@@ -142,7 +242,15 @@ class NormalModes:
 
     def modal_coordinates(self, y) -> tuple:
         """Modal amplitudes ``(a, a')`` of states ``y = (q, q')`` (``(2n,)`` or ``(2n, N)``):
-        ``a = S^T M (q - q0)``, ``a' = S^T M q'``."""
+        ``a = S^T M (q - q0)``, ``a' = S^T M q'``.
+
+        Raises ``ValueError`` with gyroscopic terms: there the modes are not decoupled by real
+        coordinates ``a = S^T M x`` (the velocity couples them); :meth:`linear_solution` gives the motion.
+        """
+        if self.gyroscopic:
+            raise ValueError("modal_coordinates: with gyroscopic terms the modes are not decoupled by the real "
+                             "coordinates S^T M x (G couples them through the velocities); use linear_solution, "
+                             "or the eigenvalues and complex shapes")
         y = np.asarray(y, dtype=float)
         n = self.equilibrium.size
         if y.shape[0] != 2 * n:
@@ -156,9 +264,23 @@ class NormalModes:
 
         Each mode oscillates independently: ``a_k(t) = a_k cos(w_k t) + a_k'/w_k sin(w_k t)``
         (``cosh``/``sinh`` for an unstable mode, ``a_k + a_k' t`` for a zero mode), and
-        ``q = q0 + S a``. Returns states of shape ``(2n, N)`` for the times ``t``.
+        ``q = q0 + S a``. With gyroscopic terms, ``exp(A t)`` of the first-order form
+        ``A = [[0, 1], [-M^{-1} K, -M^{-1} G]]`` applied to ``y0 - (q0, 0)``. Returns states of shape
+        ``(2n, N)`` for the times ``t``.
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        n = self.equilibrium.size
+        if self.gyroscopic:
+            y0 = np.asarray(y0, dtype=float)
+            if y0.shape != (2 * n,):
+                raise ValueError(f"y0 must have shape ({2 * n},), got {y0.shape}")
+            Minv = np.linalg.inv(self.mass_matrix)
+            A = np.block([[np.zeros((n, n)), np.eye(n)],
+                          [-Minv @ self.stiffness_matrix, -Minv @ self.gyroscopic_matrix]])
+            x0 = y0 - np.concatenate([self.equilibrium, np.zeros(n)])
+            out = np.column_stack([scipy.linalg.expm(A * ti) @ x0 for ti in t])
+            out[:n] += self.equilibrium[:, None]
+            return out
         a0, v0 = self.modal_coordinates(np.asarray(y0, dtype=float))
         a = np.empty((a0.size, t.size))
         v = np.empty_like(a)
@@ -176,8 +298,9 @@ class NormalModes:
         return np.vstack([self.equilibrium[:, None] + self.shapes @ a, self.shapes @ v])
 
     def __repr__(self) -> str:
+        extra = ", gyroscopic" if self.gyroscopic else ""
         return (f"NormalModes(omega_squared={np.array2string(self.omega_squared, precision=6)}, "
-                f"equilibrium={np.array2string(self.equilibrium, precision=6)})")
+                f"equilibrium={np.array2string(self.equilibrium, precision=6)}{extra})")
 
 
 class SymbolicNormalModes:
@@ -209,7 +332,14 @@ class SymbolicNormalModes:
     parameters : set of sympy.Symbol
         The free symbols :meth:`subs` needs values for.
     characteristic_polynomial : sympy expression
-        ``det(K - omega2 M)`` in the symbol :attr:`omega2` (named ``omega_sq``, so a power prints as ``omega_sq**2``).
+        ``det(K - omega2 M)`` in the symbol :attr:`omega2` (named ``omega_sq``, so a power prints as ``omega_sq**2``);
+        with gyroscopic terms ``det(K - omega^2 M + i omega G)``, a real polynomial in ``omega^2``,
+        written in :attr:`omega2`.
+    gyroscopic_matrix : sympy.Matrix, shape (n, n)
+        The antisymmetric ``G`` of ``M x'' + G x' + K x = 0`` at the equilibrium (zeros without
+        gyroscopic terms). Gyroscopic systems are supported: their ``omega_squared`` are the roots
+        of the polynomial above (the sleeping top's ``omega^2`` in closed form, say), and
+        :meth:`subs` gives the numeric modes, complex shapes and stability included.
 
     Examples
     --------
@@ -227,11 +357,27 @@ class SymbolicNormalModes:
     ([0, g*(M + m)/(M*l)], (0,))
     >>> modes.subs({"M": 2.0, "m": 1.0, "l": 0.5, "g": 9.81}).omega_squared.round(4)
     array([ 0.  , 29.43])
+
+    An isotropic oscillator (``omega0^2 = k/m``) seen from a frame turning at ``Omega``: the
+    Coriolis term splits its frequency into ``omega0 -+ Omega``:
+
+    >>> W, w0 = sp.symbols("Omega omega0", positive=True)
+    >>> x, y = sp.Function("x")(t), sp.Function("y")(t)
+    >>> L = ((x.diff(t) - W * y)**2 + (y.diff(t) + W * x)**2) / 2 - w0**2 * (x**2 + y**2) / 2
+    >>> modes = LagrangianSystem(L, [x, y], t).normal_modes([0, 0])
+    >>> modes.gyroscopic_matrix
+    Matrix([
+    [      0, -2*Omega],
+    [2*Omega,        0]])
+    >>> modes.omega_squared
+    [(Omega - omega0)**2, (Omega + omega0)**2]
     """
 
     def __init__(self, *, system, mass_matrix, stiffness_matrix, equilibrium, parameter_exprs, omega2,
-                 characteristic_polynomial, roots, reason):
+                 characteristic_polynomial, roots, reason, gyroscopic_matrix=None):
         self._system = system
+        n = len(system.coordinates)
+        self.gyroscopic_matrix = gyroscopic_matrix if gyroscopic_matrix is not None else sp.zeros(n, n)
         self.mass_matrix = mass_matrix
         self.stiffness_matrix = stiffness_matrix
         self.equilibrium = list(equilibrium)
@@ -447,14 +593,6 @@ def _check_system(system):
         raise ValueError("normal_modes treats the conservative Lagrangian only: leave out dissipation and forces")
 
 
-def _gyroscopic_message(Gyr) -> str:
-    return ("L has terms linear in the velocities that act as gyroscopic (or magnetic) forces at this point "
-            f"(antisymmetric matrix G = {Gyr} in M x'' + G x' + K x = 0): "
-            "the modes then solve a quadratic eigenproblem, which normal_modes does not treat; "
-            "eliminate the cyclic coordinates first if that removes them (LagrangianSystem.reduce, Routh's "
-            "procedure: the effective potential)")
-
-
 def normal_modes(system, equilibrium, parameter_values: Mapping | None = None):
     """Normal modes of a :class:`~mechanics.LagrangianSystem` about an equilibrium at rest.
 
@@ -484,10 +622,8 @@ def normal_modes(system, equilibrium, parameter_values: Mapping | None = None):
         If the point is not an equilibrium (the message gives the generalised force
         ``-dU/dq`` there: a residual that is not a round-off residue of the terms it is made
         of; symbolically, one that does not vanish for all parameter values), a parameter has
-        no value (numeric case), ``L`` has terms linear in the velocities that act as
-        gyroscopic (or magnetic) forces at the equilibrium, the mass matrix is not positive
-        definite there, or the system has constraints, dissipation, forces or an explicit time
-        dependence.
+        no value (numeric case), the mass matrix is not positive definite there, or the system
+        has constraints, dissipation, forces or an explicit time dependence.
 
     Notes
     -----
@@ -498,9 +634,27 @@ def normal_modes(system, equilibrium, parameter_values: Mapping | None = None):
     the scale of ``M^{-1} K`` (built from the magnitudes of the entries of ``K``) is a zero mode,
     set to exactly 0 and listed in ``zero_modes``; only a clearly negative ``omega^2`` is an
     instability. Zero modes are neutral in the linear approximation and decide nothing about
-    nonlinear stability. The minimum criterion (stable where ``U`` is minimal) and these modes
-    hold without velocity-linear (gyroscopic) terms only; a velocity-linear term that is a total
-    time derivative (no antisymmetric part) is accepted.
+    nonlinear stability.
+
+    Terms of ``L`` linear in the velocities, ``b(q) . q'``, give the gyroscopic matrix
+    ``G_ij = db_i/dq_j - db_j/dq_i`` at the equilibrium (a velocity-linear term that is a total
+    time derivative has none, and changes nothing). When ``G != 0`` (each entry compared with the
+    rounding magnitude of its two terms), the modes solve ``(lambda^2 M + lambda G + K) s = 0``
+    through the ``2n`` first-order companion form of the problem in the coordinates
+    ``z = C^T x`` (``M = C C^T``) and the time scaled by the system's frequency scale ``omega_s``
+    (the largest of the square root of the scale of ``M^{-1} K``, of the scale of ``M^{-1} G``, and
+    of the largest ``|lambda|``). The ``2n`` eigenvalues come in pairs ``+-lambda``; each mode
+    keeps the one with ``Im lambda > 0`` and has ``omega^2 = -lambda^2``. A mode is stable when
+    ``|Re lambda| <= 1e-8 omega_s`` (then ``lambda`` is set to ``i |Im lambda|``), a zero mode when
+    ``|lambda|^2 <= 1e-10 omega_s^2``. The minimum criterion (stable where ``U`` is minimal) holds
+    without gyroscopic terms only: with them a maximum of ``U`` can be stable (the sleeping top),
+    and it is not stable against dissipation.
+
+    Linear stability at a gyroscopic equilibrium is spectral: at a collision of two modes (the
+    sleeping top at its critical spin) the eigenvalues are double and the linear motion grows
+    like ``t``; there the test ``|Re lambda| <= 1e-8 omega_s`` decides on round-off, so a
+    threshold is located by bisection from either side (the error in ``Re lambda`` near it is
+    of order ``sqrt(1e-16)`` of ``omega_s``).
 
     Examples
     --------
@@ -515,6 +669,16 @@ def normal_modes(system, equilibrium, parameter_values: Mapping | None = None):
     array([31.3209])
     >>> normal_modes(S, [sp.pi]).omega_squared
     [-g/l]
+
+    A Foucault pendulum (length ``l``, small ``x``, ``y``) under a vertical component ``Omega_z``
+    of the Earth's rotation: two circular modes at ``sqrt(g/l + Omega_z^2) -+ Omega_z``:
+
+    >>> x, y = sp.Function("x")(t), sp.Function("y")(t)
+    >>> Wz = sp.Symbol("Omega_z", positive=True)
+    >>> L = (x.diff(t)**2 + y.diff(t)**2) / 2 + Wz * (x * y.diff(t) - y * x.diff(t)) - g / l * (x**2 + y**2) / 2
+    >>> fm = normal_modes(LagrangianSystem(L, [x, y], t), [0.0, 0.0], {"g": 9.81, "l": 67.0, "Omega_z": 5.7e-5})
+    >>> (fm.frequencies - (9.81 / 67.0 + 5.7e-5**2)**0.5).round(9), fm.stable
+    (array([-5.7e-05,  5.7e-05]), True)
     >>> normal_modes(S, [1.0], {"m": 1e-9, "g": 9.81, "l": 0.01})
     Traceback (most recent call last):
     ...
@@ -572,9 +736,9 @@ def _numeric_modes(system, q0, parameter_values) -> NormalModes:
             (v1, m1), (v2, m2) = vm(G_sym[i][j][0]), vm(G_sym[i][j][1])
             if not is_roundoff(v1 - v2, m1 + m2, ROUNDOFF):
                 gyro[i, j], gyro[j, i] = (v1 - v2).real, (v2 - v1).real
-    if np.any(gyro):
-        raise ValueError(_gyroscopic_message(np.array2string(gyro, precision=4)))
     K = (K + K.T) / 2
+    if np.any(gyro):
+        return _gyroscopic_modes(system, q0, M, K, Kmag, gyro)
     try:
         w2, S = scipy.linalg.eigh(K, M)
     except np.linalg.LinAlgError:
@@ -590,6 +754,74 @@ def _numeric_modes(system, q0, parameter_values) -> NormalModes:
             S[:, k] = -S[:, k]
     return NormalModes(omega_squared=w2, shapes=S, mass_matrix=M, stiffness_matrix=K, equilibrium=q0,
                        coordinates=list(system.coordinates), zero_modes=zero)
+
+
+def _gyroscopic_modes(system, q0, M, K, Kmag, G) -> NormalModes:
+    """Modes of ``M x'' + G x' + K x = 0`` from the companion form of the whitened, scaled problem."""
+    n = len(q0)
+    try:
+        C = np.linalg.cholesky((M + M.T) / 2)
+    except np.linalg.LinAlgError:
+        raise ValueError(f"the mass matrix at the equilibrium is not positive definite: M = {M}") from None
+    Ci = scipy.linalg.solve_triangular(C, np.eye(n), lower=True)
+    Kt, Gt = Ci @ K @ Ci.T, Ci @ G @ Ci.T  # z = C^T x: z'' + Gt z' + Kt z = 0, Gt antisymmetric
+    Gt = (Gt - Gt.T) / 2
+    d = np.sqrt(np.abs(np.diag(M)))
+    dd = np.outer(d, d)
+    ws = max(float(np.sqrt((np.maximum(Kmag, Kmag.T) / dd).max())), float(np.abs(G / dd).max()),
+             float(np.sqrt(np.abs(np.linalg.eigvalsh((Kt + Kt.T) / 2)).max())))
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Kt / ws ** 2, -Gt / ws]])
+    mu, V = scipy.linalg.eig(A)
+    lam_all = mu * ws
+    ws = max(ws, float(np.abs(lam_all).max()))
+    w2_all = -lam_all ** 2
+    # each omega^2 comes twice (lambda and -lambda): pair the nearest, keep the lambda with Im > 0
+    left, pairs = list(range(2 * n)), []
+    while left:
+        i = left.pop(0)
+        j = min(left, key=lambda k: abs(w2_all[k] - w2_all[i]))
+        left.remove(j)
+        pairs.append(max((i, j), key=lambda k: (round(lam_all[k].imag / ws, 12), lam_all[k].real)))
+    lam = lam_all[pairs]
+    Z = V[:n, pairs]
+    tol = STABILITY_RTOL * ws
+    w2 = np.empty(n, dtype=complex)
+    for k, lk in enumerate(lam):
+        if abs(lk) ** 2 <= ZERO_MODE_RTOL * ws ** 2:
+            lam[k], w2[k] = 0j, 0j
+        elif abs(lk.real) <= tol:
+            lam[k] = 1j * abs(lk.imag)
+            w2[k] = lk.imag ** 2
+        elif abs(lk.imag) <= tol:
+            lam[k] = abs(lk.real) + 0j
+            w2[k] = -lk.real ** 2
+        else:
+            w2[k] = -lk ** 2
+    order = sorted(range(n), key=lambda k: (w2[k].real, w2[k].imag))
+    lam, w2, Z = lam[order], w2[order], Z[:, order]
+    S = scipy.linalg.solve_triangular(C.T, Z, lower=False)  # x = C^{-T} z
+    complex_shapes = False
+    for k in range(n):
+        s = S[:, k]
+        s = s / np.sqrt(np.real(np.conj(s) @ M @ s))
+        a = np.abs(s)
+        j = int(np.flatnonzero(a >= (1 - 1e-9) * a.max())[0])  # the first of the largest entries
+        s = s * (a[j] / s[j])
+        re, im = s.real.copy(), s.imag.copy()
+        re[np.abs(re) <= 1e-14 * a.max()] = 0.0
+        im[np.abs(im) <= 1e-14 * a.max()] = 0.0
+        s = re + 1j * im
+        if np.abs(s.imag).max() <= 1e-12 * a.max():
+            s = s.real + 0j
+        else:
+            complex_shapes = True
+        S[:, k] = s
+    zero = tuple(k for k in range(n) if w2[k] == 0)
+    omega_squared = w2.real.copy() if not np.any(w2.imag) else w2
+    return NormalModes(omega_squared=omega_squared, shapes=S if complex_shapes else S.real.copy(),
+                       mass_matrix=M, stiffness_matrix=K, equilibrium=q0,
+                       coordinates=list(system.coordinates), zero_modes=zero, gyroscopic_matrix=G,
+                       eigenvalues=lam)
 
 
 # -- closed form ----------------------------------------------------------------------------------
@@ -618,11 +850,13 @@ def _symbolic_modes(system, q0, pexprs) -> SymbolicNormalModes:
                 f"of the parameters: the generalised force -dU/d{system.coordinates[i]} there is {-_tidy(r)}, not 0 "
                 "(give the equilibrium as a solution of dU/dq = 0, or express a parameter through it in "
                 "parameter_values)")
+    G = sp.zeros(n, n)
     for i in range(n):
         for j in range(i + 1, n):
             gij = ev(G_sym[i][j][0] - G_sym[i][j][1])
             if not vanishes_identically(gij):
-                raise ValueError(_gyroscopic_message(f"G[{i + 1},{j + 1}] = {_tidy(gij)}"))
+                G[i, j] = _tidy(gij)
+                G[j, i] = -G[i, j]
     M = sp.Matrix(n, n, lambda i, j: _tidy(ev(M_sym[i, j])))
     K = sp.Matrix(n, n, lambda i, j: _tidy(ev(K_sym[i, j])))
     if any(e.has(sp.nan, sp.zoo, sp.oo, -sp.oo) for e in list(M) + list(K)):
@@ -634,14 +868,37 @@ def _symbolic_modes(system, q0, pexprs) -> SymbolicNormalModes:
     if n > 3:
         poly = None
         reason = f"{n} coordinates (closed forms are attempted for at most 3)"
-    else:
+    elif G == sp.zeros(n, n):
         poly = sp.factor((K - w2 * M).det(method="berkowitz"))
+        roots, reason = _roots(poly, w2, n)
+    else:
+        poly = _gyroscopic_polynomial(M, G, K, w2)
         roots, reason = _roots(poly, w2, n)
     if roots is not None:
         roots = _sorted_roots(roots)
     return SymbolicNormalModes(system=system, mass_matrix=M, stiffness_matrix=K, equilibrium=q0,
                                parameter_exprs=pexprs, omega2=w2, characteristic_polynomial=poly,
-                               roots=roots, reason=reason)
+                               roots=roots, reason=reason, gyroscopic_matrix=G)
+
+
+def _gyroscopic_polynomial(M, G, K, w2):
+    """``det(K - omega^2 M + i omega G)`` written in ``omega^2`` (it is even in ``omega``: the matrix is
+    Hermitian for real ``omega`` and its transpose is the matrix at ``-omega``)."""
+    om = sp.Dummy("omega")
+    det = sp.expand((K - om ** 2 * M + sp.I * om * G).det(method="berkowitz"))
+    P = sp.Poly(det, om)
+    out = sp.Integer(0)
+    for (k,), c in P.terms():
+        if k % 2:
+            if not vanishes_identically(c):
+                raise ValueError(f"internal: det(K - omega^2 M + i omega G) has an odd term {c} omega^{k}")
+            continue
+        c = sp.expand(c)
+        imag = c.coeff(sp.I)
+        if not vanishes_identically(imag):
+            raise ValueError(f"internal: det(K - omega^2 M + i omega G) has a complex coefficient {c}")
+        out += sp.expand(c - sp.I * imag) * w2 ** (k // 2)
+    return sp.factor(out)
 
 
 def _roots(poly, w2, n):

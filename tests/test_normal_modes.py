@@ -112,12 +112,14 @@ def test_bad_input():
         S.normal_modes([0.0, 0.0], vals)
     with pytest.raises(ValueError, match="not one of the coordinates"):
         S.normal_modes({"phi": 0.0}, vals)
-    # a charged particle in a magnetic field: gyroscopic terms are rejected, not ignored
+    # a charged particle in a magnetic field: the gyroscopic term is treated, not ignored
+    # (omega = sqrt(k/m + (eB/2m)^2) -+ eB/2m; tests/test_gyroscopic_modes.py has the rest)
     B, e = sp.symbols("B e", positive=True)
     x, y = sp.Function("x")(t), sp.Function("y")(t)
     L = m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2 + e * B / 2 * (x * y.diff(t) - y * x.diff(t)) - k * (x ** 2 + y ** 2) / 2
-    with pytest.raises(ValueError, match="gyroscopic"):
-        LagrangianSystem(L, [x, y], t).normal_modes([0, 0], {m: 1.0, e: 1.0, B: 1.0, k: 1.0})
+    mag = LagrangianSystem(L, [x, y], t).normal_modes([0, 0], {m: 1.0, e: 1.0, B: 1.0, k: 1.0})
+    assert mag.gyroscopic and mag.stable
+    np.testing.assert_allclose(mag.frequencies, np.sqrt(1.25) + np.array([-0.5, 0.5]), rtol=1e-14)
     # a total time derivative is not gyroscopic: d/dt(x^2/2) = x x'
     ok = LagrangianSystem(m * x.diff(t) ** 2 / 2 + x * x.diff(t) - k * x ** 2 / 2, [x], t)
     np.testing.assert_allclose(ok.normal_modes([0], {m: 1.0, k: 4.0}).omega_squared, [4.0])
@@ -334,5 +336,7 @@ def test_symbolic_bad_input():
     B, e = sp.symbols("B e", positive=True)
     x, y = sp.Function("x")(t), sp.Function("y")(t)
     L = m * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2 + e * B / 2 * (x * y.diff(t) - y * x.diff(t)) - k * (x ** 2 + y ** 2) / 2
-    with pytest.raises(ValueError, match="gyroscopic"):
-        LagrangianSystem(L, [x, y], t).normal_modes([0, 0])
+    sym = LagrangianSystem(L, [x, y], t).normal_modes([0, 0])  # gyroscopic: supported in closed form
+    assert sym.gyroscopic_matrix == sp.Matrix([[0, -e * B], [e * B, 0]])
+    with pytest.raises(ValueError, match="needs numbers"):
+        sym.stable

@@ -124,8 +124,10 @@ def test_coupled_cyclic_velocity_leaves_a_gyroscopic_term():
     L = z.diff(t) ** 2 / 2 + z.diff(t) * A + (x.diff(t) ** 2 + y.diff(t) ** 2) / 2 - k * (x ** 2 + y ** 2) / 2
     p = sp.Symbol("p")
     R = LagrangianSystem(L, [x, y, z], t).reduce({z: p})
-    with pytest.raises(ValueError, match="gyroscopic"):
-        R.normal_modes([0, 0], {k: 1.0, p: 1.0})
+    # the Coriolis term G = [[0, -p], [p, 0]] splits sqrt(k) into sqrt(k + p^2/4) -+ p/2
+    gyro = R.normal_modes([0, 0], {k: 1.0, p: 1.0})
+    np.testing.assert_allclose(gyro.gyroscopic_matrix, [[0.0, -1.0], [1.0, 0.0]], rtol=1e-14)
+    np.testing.assert_allclose(gyro.frequencies, np.sqrt(1.25) + np.array([-0.5, 0.5]), rtol=1e-14)
     np.testing.assert_allclose(R.normal_modes([0, 0], {k: 2.0, p: 0.0}).omega_squared, [2.0, 2.0], rtol=1e-14)
 
 
