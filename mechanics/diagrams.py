@@ -1918,3 +1918,81 @@ def projectile_diagram(*, distance=10.0, flight_time=2.0, g=9.81, epsilon=1.0, t
 
 
 __all__ += ["projectile_diagram"]
+
+
+def _collinear_lagrange_points(mu):
+    """``x`` of L1 (between the primaries), L2 (beyond the light one) and L3 (beyond the heavy one) in the
+    rotating frame of the restricted three-body problem (separation 1, ``G (m1 + m2) = 1``)."""
+    from scipy.optimize import brentq
+
+    def force(x):  # x-component of -grad U_eff on the x-axis
+        return x - (1 - mu) * (x + mu) / abs(x + mu) ** 3 - mu * (x - 1 + mu) / abs(x - 1 + mu) ** 3
+
+    eps = 1e-9
+    return (brentq(force, -mu + eps, 1 - mu - eps), brentq(force, 1 - mu + eps, 3.0),
+            brentq(force, -3.0, -mu - eps))
+
+
+def restricted_three_body_diagram(*, mu=0.1):
+    """The restricted three-body problem in the frame turning with the two primaries: the five Lagrange points.
+
+    Units: the primaries' separation is 1 and ``G (m1 + m2) = 1``, so the frame turns at ``Omega = 1``
+    about their centre of mass, the origin. The heavy primary ``1 - mu`` sits at ``(-mu, 0)``, the
+    light one ``mu`` at ``(1 - mu, 0)``; ``L4`` and ``L5`` at ``(1/2 - mu, +-sqrt(3)/2)`` form
+    equilateral triangles with them; ``L1``, ``L2``, ``L3`` on the ``x`` axis are the roots of the
+    axial force, computed.
+
+    Parameters
+    ----------
+    mu : float
+        Mass ratio ``m2 / (m1 + m2)``, in ``(0, 0.5]``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Labels ``$x$``, ``$y$``, ``$\\Omega$``, ``$1 - \\mu$``, ``$\\mu$``, ``$L_1$`` ... ``$L_5$``, ``$1$``; gids
+        ``"m1"``, ``"m2"``, ``"L1"`` ... ``"L5"`` (circles at the drawn points).
+
+    Examples
+    --------
+    >>> from mechanics.diagrams import restricted_three_body_diagram
+    >>> fig = restricted_three_body_diagram(mu=0.1)
+    >>> sorted(t.get_text() for t in fig.axes[0].texts if t.get_text().startswith("$L"))
+    ['$L_1$', '$L_2$', '$L_3$', '$L_4$', '$L_5$']
+    """
+    mu = finite("mu", mu)
+    if not 0.0 < mu <= 0.5:
+        raise ValueError(f"mu must be in (0, 0.5], got {mu}")
+    s = _Sketch(size=(5.2, 4.6))
+    p1, p2 = np.array([-mu, 0.0]), np.array([1 - mu, 0.0])
+    l4, l5 = np.array([0.5 - mu, np.sqrt(3) / 2]), np.array([0.5 - mu, -np.sqrt(3) / 2])
+    x1, x2, x3 = _collinear_lagrange_points(mu)
+    # axes of the rotating frame and the orbit of the light primary
+    s.arrow((-1.45, 0.0), (1.65, 0.0), color=REF, lw=0.9, head=9)
+    s.text((1.72, -0.09), "$x$", color=REF)
+    s.arrow((0.0, -1.12), (0.0, 1.12), color=REF, lw=0.9, head=9)
+    s.text((0.09, 1.15), "$y$", color=REF, ha="left")
+    circ = np.linspace(0, 2 * np.pi, 200)
+    s.curve((1 - mu) * np.column_stack([np.cos(circ), np.sin(circ)]), color=REF, lw=0.7, ls=(0, (2, 3)))
+    for v in (l4, l5):
+        s.dashed(p1, v)
+        s.dashed(p2, v)
+    s.text(0.5 * (p2 + l4) + np.array([0.1, 0.04]), "$1$", size=FONT - 2)
+    s.mass(p1, r=0.075, gid="m1")
+    s.text(p1 + np.array([-0.02, -0.17]), r"$1 - \mu$")
+    s.mass(p2, r=0.045, gid="m2")
+    s.text(p2 + np.array([0.0, -0.15]), r"$\mu$")
+    for name, xy, off in (("1", (x1, 0.0), (0.0, 0.13)), ("2", (x2, 0.0), (0.04, 0.13)),
+                          ("3", (x3, 0.0), (0.0, 0.13)), ("4", l4, (0.0, 0.13)), ("5", l5, (0.0, -0.14))):
+        c = Circle(tuple(xy), 0.032, facecolor="white", edgecolor=ANGLE, lw=1.4, zorder=6)
+        c.set_gid(f"L{name}")
+        s.ax.add_patch(c)
+        s.text(np.asarray(xy) + np.asarray(off), f"$L_{name}$", color=ANGLE)
+    # the frame turns at Omega about the origin
+    tt = np.linspace(0.15 * np.pi, 0.45 * np.pi, 40)
+    s.path_arrow(np.column_stack([1.3 * np.cos(tt), 1.3 * np.sin(tt)]), color=MOTION, gid="Omega")
+    s.text((1.05, 1.12), r"$\Omega$", color=MOTION)
+    return s.finish()
+
+
+__all__ += ["restricted_three_body_diagram"]

@@ -60,6 +60,8 @@ EXPECTED = {
     "bowl_particle": {"$z$", "$r$", r"$\varphi$", "$m$", r"$m\mathbf{g}$", r"$\mathbf{N}$", "$z = r^2/2a$"},
     "projectile_diagram": {"$x$", "$y$", "$m$", r"$m\mathbf{g}$", "$t = 0$", "$t = T$", "$d$", "$q^*$",
                            r"$q^* + \varepsilon\eta$"},
+    "restricted_three_body_diagram": {"$x$", "$y$", r"$\Omega$", r"$1 - \mu$", r"$\mu$", "$L_1$", "$L_2$", "$L_3$",
+                                      "$L_4$", "$L_5$", "$1$"},
     "virtual_displacement_diagram": {"$m$", r"$\delta\mathbf{r}$", r"$\mathbf{C}$", r"$g(\mathbf{r}) = 0$",
                                      "tangent line", r"$\mathbf{C}\cdot\delta\mathbf{r} = 0$"},
 }
@@ -249,6 +251,9 @@ def test_chapter_map_layers_and_reduction():
     (lambda: diagrams.poinsot_construction(I=(1, -2, 3)), "I2"),
     (lambda: diagrams.simple_pendulum(theta=float("nan")), "theta"),
     (lambda: diagrams.virtual_displacement_diagram(x=1.5), "x"),
+    (lambda: diagrams.restricted_three_body_diagram(mu=0.0), "mu"),
+    (lambda: diagrams.restricted_three_body_diagram(mu=0.7), "mu"),
+    (lambda: diagrams.restricted_three_body_diagram(mu=float("nan")), "mu"),
     (lambda: diagrams.virtual_displacement_diagram(curvature=0.0), "curvature"),
     (lambda: diagrams.virtual_displacement_diagram(curvature=float("inf")), "curvature"),
     (lambda: diagrams.virtual_displacement_diagram(displacement=-0.1), "displacement"),
@@ -379,3 +384,22 @@ def test_virtual_displacement_is_tangent_and_the_constraint_force_normal(x, curv
     assert gap < curvature * d**2                              # |curve - tangent| ~ k d^2 / 2
     geo = fig.geometry
     assert np.allclose(geo["point"], P) and np.isclose(geo["tangent"] @ geo["normal"], 0.0)
+
+
+@pytest.mark.parametrize("mu", [0.01215, 0.1, 0.5])
+def test_lagrange_points_are_where_the_rotating_frame_force_vanishes(mu):
+    fig = diagrams.restricted_three_body_diagram(mu=mu)
+    p1, p2 = centre(fig, "m1"), centre(fig, "m2")
+    np.testing.assert_allclose([p1, p2], [[-mu, 0.0], [1 - mu, 0.0]], atol=1e-15)
+
+    def force(p):  # -grad of U_eff = -(x^2 + y^2)/2 - (1 - mu)/r1 - mu/r2
+        d1, d2 = p - p1, p - p2
+        return p - (1 - mu) * d1 / np.linalg.norm(d1) ** 3 - mu * d2 / np.linalg.norm(d2) ** 3
+
+    for k in range(1, 6):
+        np.testing.assert_allclose(force(centre(fig, f"L{k}")), 0.0, atol=1e-9)
+    for k in (4, 5):  # equilateral triangles
+        L = centre(fig, f"L{k}")
+        np.testing.assert_allclose([np.linalg.norm(L - p1), np.linalg.norm(L - p2)], [1.0, 1.0], rtol=1e-14)
+    x1, x2, x3 = (centre(fig, f"L{k}")[0] for k in (1, 2, 3))
+    assert -mu < x1 < 1 - mu < x2 and x3 < -mu
