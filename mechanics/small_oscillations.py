@@ -62,6 +62,10 @@ ZERO_MODE_RTOL = 1e-10
 #: ``|Re lambda|`` is at most this fraction of the system's frequency scale ``omega_s`` (the largest
 #: of ``sqrt`` of the scale of ``M^{-1} K``, the scale of ``M^{-1} G`` and ``max |lambda|``).
 STABILITY_RTOL = 1e-8
+#: With gyroscopic terms, a mode is a zero mode when ``|omega^2|`` is at most ``ZERO_MODE_RTOL`` of the
+#: scale of ``M^{-1} K``, or ``|lambda|`` at most this fraction of ``omega_s`` (the round-off of a
+#: double eigenvalue 0 of a coordinate that nothing couples, ``sqrt(eps)``, stays below it).
+ZERO_LAMBDA_RTOL = 1e-7
 
 
 @dataclass(frozen=True)
@@ -646,7 +650,9 @@ def normal_modes(system, equilibrium, parameter_values: Mapping | None = None):
     of the largest ``|lambda|``). The ``2n`` eigenvalues come in pairs ``+-lambda``; each mode
     keeps the one with ``Im lambda > 0`` and has ``omega^2 = -lambda^2``. A mode is stable when
     ``|Re lambda| <= 1e-8 omega_s`` (then ``lambda`` is set to ``i |Im lambda|``), a zero mode when
-    ``|lambda|^2 <= 1e-10 omega_s^2``. The minimum criterion (stable where ``U`` is minimal) holds
+    ``|omega^2| <= 1e-10`` of the scale of ``M^{-1} K`` or ``|lambda| <= 1e-7 omega_s`` (so a mode slower
+    than ``1e-7`` of the fastest scale of the system counts as neutral; an electron's magnetron
+    mode in a Penning trap, ``~2e-6`` of its cyclotron frequency, is resolved). The minimum criterion (stable where ``U`` is minimal) holds
     without gyroscopic terms only: with them a maximum of ``U`` can be stable (the sleeping top),
     and it is not stable against dissipation.
 
@@ -768,8 +774,8 @@ def _gyroscopic_modes(system, q0, M, K, Kmag, G) -> NormalModes:
     Gt = (Gt - Gt.T) / 2
     d = np.sqrt(np.abs(np.diag(M)))
     dd = np.outer(d, d)
-    ws = max(float(np.sqrt((np.maximum(Kmag, Kmag.T) / dd).max())), float(np.abs(G / dd).max()),
-             float(np.sqrt(np.abs(np.linalg.eigvalsh((Kt + Kt.T) / 2)).max())))
+    kscale = max(float((np.maximum(Kmag, Kmag.T) / dd).max()), float(np.abs(np.linalg.eigvalsh((Kt + Kt.T) / 2)).max()))
+    ws = max(float(np.sqrt(kscale)), float(np.abs(G / dd).max()))
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Kt / ws ** 2, -Gt / ws]])
     mu, V = scipy.linalg.eig(A)
     lam_all = mu * ws
@@ -787,7 +793,7 @@ def _gyroscopic_modes(system, q0, M, K, Kmag, G) -> NormalModes:
     tol = STABILITY_RTOL * ws
     w2 = np.empty(n, dtype=complex)
     for k, lk in enumerate(lam):
-        if abs(lk) ** 2 <= ZERO_MODE_RTOL * ws ** 2:
+        if abs(lk) ** 2 <= ZERO_MODE_RTOL * kscale or abs(lk) <= ZERO_LAMBDA_RTOL * ws:
             lam[k], w2[k] = 0j, 0j
         elif abs(lk.real) <= tol:
             lam[k] = 1j * abs(lk.imag)
@@ -808,8 +814,8 @@ def _gyroscopic_modes(system, q0, M, K, Kmag, G) -> NormalModes:
         j = int(np.flatnonzero(a >= (1 - 1e-9) * a.max())[0])  # the first of the largest entries
         s = s * (a[j] / s[j])
         re, im = s.real.copy(), s.imag.copy()
-        re[np.abs(re) <= 1e-14 * a.max()] = 0.0
-        im[np.abs(im) <= 1e-14 * a.max()] = 0.0
+        re[np.abs(re) <= 1e-12 * a.max()] = 0.0
+        im[np.abs(im) <= 1e-12 * a.max()] = 0.0
         s = re + 1j * im
         if np.abs(s.imag).max() <= 1e-12 * a.max():
             s = s.real + 0j

@@ -226,3 +226,24 @@ def test_gyroscopic_bad_input():
     S = LagrangianSystem(rotating_oscillator().L, [x, y], t, dissipation=(x.diff(t) ** 2 + y.diff(t) ** 2) / 2)
     with pytest.raises(ValueError, match="dissipation"):
         S.normal_modes([0.0, 0.0], vals)
+
+
+def test_an_electron_penning_trap_resolves_the_slow_magnetron_mode():
+    # B = 1 T, axial 60 MHz: omega_c = 1.76e11 rad/s and the magnetron mode at ~2e-6 of it, 64.3 kHz
+    e, me = 1.602176634e-19, 9.1093837015e-31
+    wz = 2 * np.pi * 60e6
+    Vv = me * wz ** 2 / (2 * e)
+    modes = penning().normal_modes([0.0, 0.0, 0.0], {"q": e, "m": me, "B": 1.0, "V": Vv})
+    wc = e / me
+    exact = sorted([wc / 2 - np.sqrt(wc ** 2 / 4 - wz ** 2 / 2), wz, wc / 2 + np.sqrt(wc ** 2 / 4 - wz ** 2 / 2)])
+    assert modes.stable and modes.zero_modes == ()
+    np.testing.assert_allclose(modes.frequencies, exact, rtol=1e-9)
+
+
+def test_a_free_coordinate_next_to_a_strong_gyroscopic_pair_is_a_zero_mode():
+    # x, y in a strong field (cyclotron 1e6), z free: omega^2 = 0 (z) and 0 (guiding centre), 1e12
+    B = sp.Symbol("B", positive=True)
+    L = (x.diff(t) ** 2 + y.diff(t) ** 2 + z.diff(t) ** 2) / 2 + B / 2 * (x * y.diff(t) - y * x.diff(t))
+    modes = LagrangianSystem(L, [x, y, z], t).normal_modes([0.0, 0.0, 0.0], {B: 1e6})
+    assert modes.stable and modes.zero_modes == (0, 1)
+    np.testing.assert_allclose(modes.frequencies, [0.0, 0.0, 1e6], rtol=1e-14)
