@@ -30,6 +30,7 @@ parts:
       - file: book/03_3b_driven_damped_pendulum
       - file: book/03_4_free_tops
       - file: book/03_5_heavy_symmetric_top
+      - file: book/03_6_stability_of_motion
       - file: book/04_conclusion
   - caption: Appendices
     chapters:
