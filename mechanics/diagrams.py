@@ -1953,6 +1953,11 @@ def restricted_three_body_diagram(*, mu=0.1):
         Labels ``$x$``, ``$y$``, ``$\\Omega$``, ``$1 - \\mu$``, ``$\\mu$``, ``$L_1$`` ... ``$L_5$``, ``$1$``; gids
         ``"m1"``, ``"m2"``, ``"L1"`` ... ``"L5"`` (circles at the drawn points).
 
+    Raises
+    ------
+    ValueError
+        If ``mu`` is not a finite number in ``(0, 0.5]``.
+
     Examples
     --------
     >>> from mechanics.diagrams import restricted_three_body_diagram
