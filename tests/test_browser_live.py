@@ -40,7 +40,8 @@ HARMLESS_STDERR: tuple[str, ...] = ()
 #: Chapters whose explorer is started live (double pendulum, heavy top, one rigid-body explorer, and the
 #: explorers of the chapters beyond the report on orbits and on action-angle variables).
 EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations",
-                     "03_0_central_forces", "03_2b_canonical_theory"]
+                     "03_0_central_forces", "03_2b_canonical_theory", "03_6_stability_of_motion",
+                     "03_7_rolling_without_slipping"]
 #: The chapter run cell by cell in the in-browser JupyterLab.
 LAB_CHAPTER = "02_5_inertia_tensor"
 
