@@ -689,9 +689,11 @@ class LagrangianSystem:
     def equations(self) -> list:
         """Equations of motion, one ``sympy.Eq(..., 0)`` per coordinate, then one per constraint.
 
-        ``d/dt(dL/dq'_i) - dL/dq_i + dR/dq'_i - Q_i - sum_k lambda_k dg_k/dq_i = 0`` for each
-        coordinate (just :func:`euler_lagrange` without constraints, dissipation and forces),
-        followed by ``g_k = 0``.
+        ``d/dt(dL/dq'_i) - dL/dq_i + dR/dq'_i - Q_i - sum_k lambda_k dg_k/dq_i - sum_j mu_j a_ji = 0``
+        for each coordinate (just :func:`euler_lagrange` without constraints, dissipation and
+        forces), followed by ``g_k = 0`` for the :attr:`constraints`, then ``c_j = 0`` for the
+        :attr:`velocity_constraints`. Not simplified (``sympy.simplify`` an equation to read it,
+        or read :attr:`accelerations`).
         """
         base = euler_lagrange(self.L, self.coordinates, self.t)
         if not self.multipliers and self.dissipation == 0 and not self.forces:
@@ -729,7 +731,8 @@ class LagrangianSystem:
     @cached_property
     def accelerations(self) -> dict:
         """Dict ``q -> q''`` expression, from an LU solve of ``M q'' = F`` (with constraints, of the
-        system augmented by ``G q'' = gamma``, the constraints differentiated twice; not simplified)."""
+        system augmented by ``G q'' = gamma``, the holonomic constraints differentiated twice and the
+        velocity constraints once; not simplified)."""
         sol = self._solution_sym
         return {q: self._from_symbols(sol[i]) for i, q in enumerate(self.coordinates)}
 
@@ -737,7 +740,9 @@ class LagrangianSystem:
     def multiplier_expressions(self) -> dict:
         """Dict ``lambda_k(t) -> expression in q, q', t`` (from the same LU solve as :attr:`accelerations`).
 
-        The generalised constraint force is ``Q_i = sum_k lambda_k dg_k/dq_i``. Not simplified:
+        Keyed by every one of the :attr:`multipliers`: the ``lambda_k`` of the holonomic
+        constraints, then the ``mu_j`` of the velocity constraints. The generalised constraint
+        force is ``Q_i = sum_k lambda_k dg_k/dq_i + sum_j mu_j a_ji``. Not simplified:
         ``sympy.simplify`` it, or substitute a parametrisation of the constraint surface.
         """
         n, sol = len(self.coordinates), self._solution_sym
@@ -756,7 +761,7 @@ class LagrangianSystem:
         form such as ``sin(q)^2 + cos(q)^2`` in ``L``, zero up to round-off at random points
         (a scale-free test, see :mod:`mechanics._scales`). Constraints, dissipation and forces
         are not looked at: a coordinate cyclic in ``L`` has a conserved momentum only if they do
-        not involve it either.
+        not act on it either (:attr:`conserved_momenta` lists only those).
         """
         out = []
         for q, qs in zip(self.coordinates, self._q):
@@ -767,8 +772,37 @@ class LagrangianSystem:
 
     @cached_property
     def conserved_momenta(self) -> dict:
-        """Dict cyclic coordinate ``q -> p_q = dL/dq'`` (conserved by Noether's theorem)."""
-        return {q: sp.diff(self.L, q.diff(self.t)) for q in self.cyclic_coordinates}
+        """Dict cyclic coordinate ``q -> p_q = dL/dq'`` for the momenta that are conserved (Noether).
+
+        The equation of a cyclic coordinate ``q_i`` is ``dp_i/dt = Q_i - dR/dq'_i + sum_k lambda_k
+        dg_k/dq_i + sum_j mu_j a_ji``, so its momentum is conserved only if no given force, no
+        dissipation and no constraint acts on it: a cyclic coordinate that a constraint, the
+        dissipation function or :attr:`forces` involves in this way is left out (it stays in
+        :attr:`cyclic_coordinates`). The skate and the Chaplygin sleigh are cyclic in ``x`` and
+        ``y``, but the blade pushes sideways, so neither ``p_x`` nor ``p_y`` is conserved.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> from mechanics import LagrangianSystem
+        >>> t, m = sp.symbols("t m", positive=True)
+        >>> x, y, phi = (sp.Function(s)(t) for s in ("x", "y", "phi"))
+        >>> L = m * (x.diff(t)**2 + y.diff(t)**2) / 2 + phi.diff(t)**2 / 2
+        >>> LagrangianSystem(L, [x, y, phi], t).conserved_momenta
+        {x(t): m*Derivative(x(t), t), y(t): m*Derivative(y(t), t), phi(t): Derivative(phi(t), t)}
+        >>> skate = LagrangianSystem(L, [x, y, phi], t,
+        ...                          velocity_constraints=[-sp.sin(phi) * x.diff(t) + sp.cos(phi) * y.diff(t)])
+        >>> skate.cyclic_coordinates, skate.conserved_momenta
+        ([x(t), y(t), phi(t)], {phi(t): Derivative(phi(t), t)})
+        """
+        def acted_on(i):
+            terms = [self._G_sym[k, i] for k in range(len(self.constraints))]
+            terms += [self._a_sym[j, i] for j in range(len(self.velocity_constraints))]
+            terms += [self._Q_sym[i]]
+            return any(not (d == 0 or sp.expand(d) == 0 or self._identically_zero(d)) for d in terms)
+
+        index = {q: i for i, q in enumerate(self.coordinates)}
+        return {q: sp.diff(self.L, q.diff(self.t)) for q in self.cyclic_coordinates if not acted_on(index[q])}
 
     @cached_property
     def momenta(self) -> dict:
@@ -1438,6 +1472,7 @@ class NumericLagrangianSystem:
 
         Examples
         --------
+        >>> import numpy as np
         >>> import sympy as sp
         >>> from mechanics import LagrangianSystem
         >>> t, m, l, g = sp.symbols("t m l g", positive=True)

@@ -150,6 +150,32 @@ def test_free_particle_every_coordinate_cyclic():
     assert S.conserved_momenta == {q: m * q.diff(t) for q in xs}
 
 
+def test_conserved_momenta_leave_out_cyclic_coordinates_acted_on():
+    """A cyclic coordinate's momentum is conserved only if no constraint, dissipation or force acts on it."""
+    a, Ic, b = sp.symbols("a I_c b", positive=True)
+    x, y, phi = (sp.Function(n)(t) for n in ("x", "y", "phi"))
+    # the Chaplygin sleigh: a blade at (x, y) heading phi, its centre of mass a ahead of it on the blade
+    xc, yc = x + a * sp.cos(phi), y + a * sp.sin(phi)
+    L = m * (xc.diff(t) ** 2 + yc.diff(t) ** 2) / 2 + Ic * phi.diff(t) ** 2 / 2
+    blade = -sp.sin(phi) * x.diff(t) + sp.cos(phi) * y.diff(t)
+    free = LagrangianSystem(L, [x, y, phi], t)
+    assert free.cyclic_coordinates == [x, y] and set(free.conserved_momenta) == {x, y}
+    sleigh = LagrangianSystem(L, [x, y, phi], t, velocity_constraints=[blade])
+    assert sleigh.cyclic_coordinates == [x, y] and sleigh.conserved_momenta == {}
+    # the blade's sideways push changes p_x: a run from (v, omega) = (-0.5 m/s, 2 rad/s)
+    num = sleigh.to_numeric({m: 2.0, a: 0.3, Ic: 0.05})
+    tr = num.simulate([0, 0, 0, -0.5, 0, 2.0], (0.0, 5.0), t_eval=np.linspace(0.0, 5.0, 51))
+    assert np.ptp(num.momenta(tr)[0]) > 0.1
+    # a holonomic constraint on x, a drag on y, a force on z: only the untouched w keeps its momentum
+    z, w = sp.Function("z")(t), sp.Function("w")(t)
+    qs = [x, y, z, w, phi]
+    L2 = m * sum(q.diff(t) ** 2 for q in qs) / 2
+    S = LagrangianSystem(L2, qs, t, constraints=[x - sp.cos(phi)], dissipation=b * y.diff(t) ** 2 / 2,
+                         forces={z: sp.cos(t)})
+    assert S.cyclic_coordinates == [x, y, z, w, phi]
+    assert S.conserved_momenta == {w: m * w.diff(t)}
+
+
 def charged_particle(gauge):
     """L = m v^2/2 + q v.A for a uniform field B e_z, in the symmetric or Landau gauge."""
     q, B = sp.symbols("q B", real=True)
