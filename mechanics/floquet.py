@@ -307,6 +307,12 @@ def periodic_orbit(rhs, y0, period, *, t0=0.0, shift=None, tol=1e-10, max_iter=3
     return _newton(rhs, y0, t0, period, shift, tol, max_iter, eps, rtol, atol)[0]
 
 
+def _multiplier_list(mu) -> str:
+    """The multipliers for an error message: by decreasing modulus, 6 significant digits (so tiny ones stay visible)."""
+    mu = np.asarray(mu)[np.argsort(-np.abs(mu), kind="stable")]
+    return "[" + ", ".join(f"{z.real:.6g}" if z.imag == 0 else f"{z.real:.6g}{z.imag:+.6g}j" for z in mu) + "]"
+
+
 def _critical(M):
     """The smallest real multiplier of ``M`` (``+inf`` if none is real) and all multipliers."""
     mu = np.linalg.eigvals(M)
@@ -435,7 +441,7 @@ def doubling_threshold(system, period, gamma_bracket, y0=None, *, drive_period=N
     c_lo, mu_lo = _critical(M)
     if np.max(np.abs(mu_lo)) >= 1.0 or not c_lo > -1.0:
         raise ValueError(f"at gamma_lo = {lo:g} the orbit of period {period} reached from y0 is not stable "
-                         f"(multipliers {np.round(mu_lo, 6)}): choose gamma_lo below the threshold")
+                         f"(multipliers {_multiplier_list(mu_lo)}): choose gamma_lo below the threshold")
     for d in range(1, period):           # exactly `period` drive periods, not a divisor
         if period % d == 0:
             yd = _simulate(rhs, y_lo, (0.0, d * T), t_eval=[d * T], rtol=rtol, atol=atol).y[:, -1]
@@ -462,7 +468,7 @@ def doubling_threshold(system, period, gamma_bracket, y0=None, *, drive_period=N
     c_hi, mu_hi = _critical(M)
     if not c_hi < -1.0:
         raise ValueError(f"at gamma_hi = {hi:g} the continued orbit of period {period} has no multiplier below -1 "
-                         f"(multipliers {np.round(mu_hi, 6)}): gamma_bracket does not contain its period doubling")
+                         f"(multipliers {_multiplier_list(mu_hi)}): gamma_bracket does not contain its period doubling")
     # the last continuation step brackets the crossing (the critical multiplier is monotonic there) unless
     # an earlier one already went below -1: start the bisection from the last two continuation points
     (g_a, y_a), (g_b, y_b) = orbits[-2], orbits[-1]

@@ -6,7 +6,8 @@ from scipy's characteristic values a_1(q), b_1(q) where tr M = -2, multipliers i
 it), the damped Mathieu equation (det M = exp(-2 beta pi), Liouville), Kapitza's pendulum (the
 inverted position is stable exactly above the Mathieu boundary a_0(q), and Kapitza's criterion
 a^2 omega^2 > 2 g l decides on both sides), the driven oscillator's steady state, and Taylor's
-first period doubling gamma_1 = 1.0663729 to 1e-6.
+first period doubling gamma_1 = 1.0663729 to 1e-6, and the pendulum driven horizontally (its first
+doubling, det M = exp(-2 beta T), the period-2 split growing as sqrt(gamma - gamma_1)).
 """
 
 import numpy as np
@@ -147,6 +148,29 @@ def test_second_doubling_and_the_orbit_below_it():
     assert g2 == pytest.approx(1.0793139, abs=1e-6)
 
 
+def horizontally_driven(gamma, omega=2 * np.pi, omega0=3 * np.pi, beta=0.75 * np.pi):
+    """Pendulum whose pivot moves horizontally as A cos(omega t), gamma = A omega^2 / g, Taylor's damping."""
+    return lambda t, y: np.array([y[1], -2 * beta * y[1] - omega0 ** 2 * np.sin(y[0])
+                                  + gamma * omega0 ** 2 * np.cos(y[0]) * np.cos(omega * t)])
+
+
+def test_horizontally_driven_pendulum_doubles_with_a_square_root_split():
+    """Its first doubling (an orbit reached from rest) at gamma_1 = 6.449098; above it the two samples
+    of the period-2 orbit split as sqrt(gamma - gamma_1), the same constant at two distances."""
+    g1 = doubling_threshold(horizontally_driven, 1, (6.40, 6.46), (0.0, 0.0), drive_period=1.0, angles=(0,),
+                            n_transient=300, tol=1e-7)
+    assert g1 == pytest.approx(6.449098, abs=1e-6)
+    y = periodic_orbit(horizontally_driven(6.40), (2.0445, -9.471), 1.0)
+    mu = floquet_multipliers(horizontally_driven(6.40), y, 1.0)
+    assert np.prod(mu).real == pytest.approx(np.exp(-1.5 * np.pi), rel=1e-6)     # Liouville: exp(-2 beta T)
+    splits = []
+    for dg in (0.003, 0.012):
+        y2 = periodic_orbit(horizontally_driven(g1 + dg), y + [0.05, 0.0], 2.0)
+        y1 = mechanics.simulate(horizontally_driven(g1 + dg), y2, (0.0, 1.0), t_eval=[1.0], rtol=1e-11).y[:, -1]
+        splits.append(abs(y1[0] - y2[0]) / np.sqrt(dg))
+    assert splits[0] == pytest.approx(splits[1], rel=0.01) and splits[0] > 1.0
+
+
 def test_bad_input():
     osc = lambda t, y: np.array([y[1], -y[0]])  # noqa: E731
     with pytest.raises(ValueError, match="rhs"):
@@ -176,7 +200,7 @@ def test_bad_input():
         doubling_threshold(p, 1, (1.07, 1.06))
     with pytest.raises(ValueError, match="gamma_bracket"):
         doubling_threshold(p, 1, 1.06)
-    with pytest.raises(ValueError, match="below -1"):             # no doubling in the bracket
+    with pytest.raises(ValueError, match=r"below -1 \(multipliers \[-0\.8447\d*, -0\.0106\d*\]\)"):   # no doubling; by modulus
         doubling_threshold(p, 1, (1.06, 1.062))
     with pytest.raises(ValueError, match="not stable"):           # gamma_lo past the threshold
         doubling_threshold(p, 1, (1.07, 1.075))
