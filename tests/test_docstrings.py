@@ -177,3 +177,35 @@ def test_problems_are_found():
     assert problems(full) == []
     full.__doc__ = full.__doc__.replace("Raises\n        ------", "Notes\n        -----")
     assert problems(full) == ["Raises"]
+
+
+def _classes():
+    return [(t, o) for t, o in documented() if inspect.isclass(o)]
+
+
+@pytest.mark.parametrize("target, cls", _classes(), ids=[t for t, _ in _classes()])
+def test_member_examples_run(target, cls):
+    """The examples in the docstrings of a documented class's own methods and properties run too (the
+    reference pages show them under the class)."""
+    module = inspect.getmodule(cls)
+    finder = doctest.DocTestFinder(recurse=False, exclude_empty=True)
+    tests = []
+    for name, member in vars(cls).items():
+        if name.startswith("_"):
+            continue
+        obj = member.fget if isinstance(member, property) else getattr(member, "__func__", member)
+        if not (inspect.isfunction(obj) and obj.__doc__):
+            continue
+        tests += [t for t in finder.find(obj, f"{target}.{name}", module=module, globs=dict(vars(module)))
+                  if t.examples]
+    if not tests:
+        pytest.skip("no member examples")
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    import matplotlib.pyplot as plt
+
+    with matplotlib.rc_context():
+        for test in tests:
+            runner.run(test)
+    plt.close("all")
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, f"{target}: {result.failed} of {result.attempted} member examples failed"
