@@ -2201,7 +2201,10 @@ def ball_on_turntable_diagram(*, x=0.45, y=0.25, a=0.12, table=1.0, Omega=1.0,
     Rolling without slipping makes the ball's contact point move with the table:
     ``v - a omega x z = Omega z x (x, y, 0)``. A uniform sphere then circles at the rate
     ``2 Omega / 7`` about a fixed centre (drawn dashed, through the ball, about the point
-    ``(0.6 x, 0.6 y)`` for illustration).
+    ``(0.6 x, 0.6 y)`` for illustration). The arrow ``omega`` is the horizontal angular velocity
+    of a uniform ball on that circle, ``(Omega r - (2 Omega/7)(r - c)) / a`` with ``r = (x, y)``
+    and ``c`` the circle's centre (drawn with ``omega_z = 0``): the contact point must keep up with
+    the table, so ``omega`` is not perpendicular to the path as on a table at rest.
 
     Parameters
     ----------
@@ -2273,8 +2276,12 @@ def ball_on_turntable_diagram(*, x=0.45, y=0.25, a=0.12, table=1.0, Omega=1.0,
     s.line3(C, C + np.array([0, 0, -a]), color=ANGLE, lw=0.9, zorder=6)
     s.text3(C + np.array([0.0, 0.0, -0.5 * a]) + 0.45 * a * np.array([np.cos(0.3), np.sin(0.3), 0]), "$a$",
             color=ANGLE)
-    tangent = np.array([-(y - centre[1]), x - centre[0], 0.0]) / rho
-    w_dir = np.cross(np.array([0, 0, 1.0]), tangent)   # rolling along the tangent: omega = z x v / a
+    # on the dashed circle at the rate kappa = 2 Omega/7: v = kappa z x (r - c); rolling on the turning table,
+    # v - a omega x z = Omega z x r, gives the horizontal omega = (Omega r - kappa (r - c)) / a
+    r_h = np.array([x, y, 0.0])
+    kappa = 2.0 * Omega / 7.0
+    w_h = Omega * r_h - kappa * (r_h - np.array([centre[0], centre[1], 0.0]))
+    w_dir = w_h / np.linalg.norm(w_h)
     s.arrow3(C, C + 2.2 * a * w_dir, color=MOTION, lw=1.1, head=9, gid="omega", zorder=6)
     s.text3(C + 2.6 * a * w_dir, r"$\boldsymbol{\omega}$", color=MOTION)
     return s.finish()

@@ -449,13 +449,17 @@ def test_ball_on_turntable_geometry():
     _, screen = fig.camera
     C = np.array([0.45, 0.25, 0.12])
     assert np.allclose(centre(fig, "ball"), C @ screen)
-    # omega is horizontal and perpendicular to the drawn path's tangent (rolling along the path)
-    centre_path = np.array([0.27, 0.15])
-    tangent = np.array([-(0.25 - 0.15), 0.45 - 0.27, 0.0])
-    w = np.cross([0, 0, 1.0], tangent / np.linalg.norm(tangent))
-    assert np.allclose(arrow_end(fig, "omega"), (C + 2.2 * 0.12 * w) @ screen)
-    assert np.isclose(w @ tangent, 0.0) and w[2] == 0.0
-    assert np.linalg.norm(centre_path) < 1.0
+    # omega is horizontal and makes the contact point move with the table (Omega = 1), for the ball
+    # on the drawn circle about (0.27, 0.15) at the rate 2 Omega / 7: v - a omega x z = Omega z x r
+    centre_path = np.array([0.27, 0.15, 0.0])
+    r = np.array([0.45, 0.25, 0.0])
+    z = np.array([0.0, 0.0, 1.0])
+    v = 2.0 / 7.0 * np.cross(z, r - centre_path)
+    end = arrow_end(fig, "omega")
+    w = (r - 2.0 / 7.0 * (r - centre_path)) / 0.12     # the arrow gives omega's direction, not its size
+    assert np.allclose(v - 0.12 * np.cross(w, z), np.cross(z, r))
+    assert np.allclose(end, (C + 2.2 * 0.12 * w / np.linalg.norm(w)) @ screen)
+    assert w[2] == 0.0 and np.linalg.norm(centre_path) < 1.0
 
 
 @pytest.mark.parametrize("call, name", [
