@@ -294,8 +294,8 @@ def apsidal_angle(potential, energy, angular_momentum, m=1.0, *, within=None) ->
     Returns
     -------
     float
-        ``Phi`` in radians, positive. On Kepler ellipses its relative error is about ``1e-12`` up to
-        ``e = 0.99`` and grows as ``e`` nears 1: ``4e-10`` at ``e = 0.999``, ``7e-8`` at ``0.99999``,
+        ``Phi`` in radians, positive. On Kepler ellipses its relative error is a few ``1e-12`` up to
+        ``e = 0.99`` (``5e-12`` there) and grows as ``e`` nears 1: ``4e-10`` at ``e = 0.999``, ``7e-8`` at ``0.99999``,
         ``5e-7`` at ``1 - 1e-6``. Round-off in ``E - U_eff`` makes it grow for nearly circular orbits
         too, to about ``1e-9`` at ``(r2 - r1) / (r2 + r1) = 1e-3`` and ``2e-8`` at ``1e-4`` (see
         ``CIRCULAR_TOL``).
