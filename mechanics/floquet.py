@@ -1,14 +1,15 @@
 """Floquet theory: the stability of periodic orbits of driven (time-periodic) systems.
 
 A state ``y0`` on a periodic orbit of period ``T`` of ``y' = f(t, y)`` returns to itself after one
-period, ``Phi(y0) = y0``, where ``Phi`` is the flow map from ``t0`` to ``t0 + T``. Its Jacobian, the
-*monodromy matrix* ``M = dPhi/dy0``, maps a small deviation at ``t0`` to the deviation one period
-later; its eigenvalues, the *Floquet multipliers*, decide the orbit's linear stability: stable when
-every ``|mu| < 1``, unstable when one ``|mu| > 1``. For a system whose flow preserves phase-space
-volume (no damping: Hamiltonian, Hill's and Mathieu's equation) ``det M = 1``; with linear
-damping ``2 beta`` in every coordinate ``det M = exp(-2 beta T n)`` (Liouville's formula,
-``det M = exp(int tr(df/dy) dt)``). An equilibrium of a driven system is a periodic orbit of every
-period of the drive.
+period, ``F(y0) = y0``, where ``F`` is the flow map (the stroboscopic map) from ``t0`` to ``t0 + T``.
+Its Jacobian, the *monodromy matrix* ``Phi = dF/dy0``, maps a small deviation at ``t0`` to the
+deviation one period later; its eigenvalues ``rho``, the *Floquet multipliers*, decide the orbit's
+linear stability: stable when every ``|rho| < 1``, unstable when one ``|rho| > 1``. For a system whose
+flow preserves phase-space volume (no damping: Hamiltonian, Hill's and Mathieu's equation)
+``det Phi = 1``; with linear damping ``2 beta`` in every coordinate ``det Phi = exp(-2 beta T n)``
+(Liouville's formula, ``det Phi = exp(int tr(df/dy) dt)``). An equilibrium of a driven system is a
+periodic orbit of every period of the drive. (The symbols are the book's: the chapter "Stability of motion"
+writes the monodromy matrix ``Phi`` and the multipliers ``rho``.)
 
 A multiplier leaving the unit circle through ``-1`` is a *period doubling*: the orbit loses its
 stability to an orbit of twice the period. :func:`doubling_threshold` locates that crossing by
@@ -91,7 +92,7 @@ def _stacked_rhs(rhs, copies: int, n: int):
 
 
 def _flow_and_monodromy(rhs, y0, t0, period, eps, rtol, atol):
-    """``(Phi(y0), M)``: the state one period later and the monodromy matrix (central differences)."""
+    """``(F(y0), Phi)``: the state one period later and the monodromy matrix (central differences)."""
     n = y0.size
     h = eps * np.maximum(1.0, np.abs(y0))
     Y = np.tile(y0, 2 * n + 1)
@@ -125,7 +126,7 @@ def _check(rhs, y0, period, t0, eps, rtol, atol):
 def monodromy(rhs, y0, period, *, t0=0.0, eps=1e-6, rtol=1e-11, atol=1e-12) -> np.ndarray:
     """The monodromy matrix (state-transition matrix over one period) of the orbit through ``y0``.
 
-    ``M[i, j] = d y_i(t0 + period) / d y_j(t0)``, computed by central finite differences of the flow
+    ``Phi[i, j] = d y_i(t0 + period) / d y_j(t0)``, computed by central finite differences of the flow
     map (not from the variational equations): the ``2 n`` states ``y0 +- h_j e_j``, with
     ``h_j = eps max(1, |y0_j|)``, are integrated together with ``y0`` as one stacked system by
     :func:`mechanics.simulate` (DOP853, the same adaptive steps for every copy, absolute tolerance
@@ -164,7 +165,7 @@ def monodromy(rhs, y0, period, *, t0=0.0, eps=1e-6, rtol=1e-11, atol=1e-12) -> n
     Examples
     --------
     The harmonic oscillator ``x'' = -x`` over a quarter period rotates the phase plane by
-    ``-pi/2``; over a full period ``M`` is the identity:
+    ``-pi/2``; over a full period ``Phi`` is the identity:
 
     >>> import numpy as np
     >>> from mechanics.floquet import monodromy
@@ -183,8 +184,8 @@ def floquet_multipliers(rhs, y0, period, *, t0=0.0, eps=1e-6, rtol=1e-11, atol=1
     """The Floquet multipliers of the periodic orbit through ``y0``: the eigenvalues of :func:`monodromy`.
 
     The orbit is linearly stable when every multiplier has modulus < 1 (with damping) and unstable
-    when one has modulus > 1; without damping (a volume-preserving flow, ``det M = 1``) a stable
-    orbit has its multipliers on the unit circle. The Floquet exponents are ``log(mu) / period``.
+    when one has modulus > 1; without damping (a volume-preserving flow, ``det Phi = 1``) a stable
+    orbit has its multipliers on the unit circle. The Floquet exponents are ``log(rho) / period``.
     The monodromy comes from central finite differences of the flow (see :func:`monodromy`).
 
     Parameters
@@ -218,7 +219,7 @@ def floquet_multipliers(rhs, y0, period, *, t0=0.0, eps=1e-6, rtol=1e-11, atol=1
 
 
 def _newton(rhs, y, t0, period, shift, tol, max_iter, eps, rtol, atol):
-    """Newton on ``Phi(y) - y - shift = 0``; returns ``(y, M, residual)`` or raises ValueError."""
+    """Newton on ``F(y) - y - shift = 0``; returns ``(y, Phi, residual)`` or raises ValueError."""
     n = y.size
     res = np.inf
     for _ in range(max_iter):
@@ -232,7 +233,7 @@ def _newton(rhs, y, t0, period, shift, tol, max_iter, eps, rtol, atol):
                 raise np.linalg.LinAlgError
             dy = np.linalg.solve(M - np.eye(n), -F)
         except np.linalg.LinAlgError:
-            raise ValueError("the stroboscopic map's Jacobian M - 1 is singular at y0 (a Floquet multiplier "
+            raise ValueError("the stroboscopic map's Jacobian Phi - 1 is singular at y0 (a Floquet multiplier "
                              "equals 1): Newton's method cannot continue") from None
         step = float(np.max(np.abs(dy)))
         if step > 1.0:                 # keep far-off steps bounded (a damped Newton step)
@@ -248,9 +249,9 @@ def periodic_orbit(rhs, y0, period, *, t0=0.0, shift=None, tol=1e-10, max_iter=3
                    atol=1e-12) -> np.ndarray:
     """A state on the periodic orbit of period ``period`` near ``y0``, by Newton's method on the stroboscopic map.
 
-    Solves ``Phi(y) = y + shift``, where ``Phi`` maps the state at ``t0`` to the state at
+    Solves ``F(y) = y + shift``, where ``F`` maps the state at ``t0`` to the state at
     ``t0 + period`` (the stroboscopic map when ``period`` is a whole number of drive periods), with
-    the Jacobian ``M - 1`` from :func:`monodromy` (central finite differences). Newton's method
+    the Jacobian ``Phi - 1`` (``Phi`` the monodromy matrix) from :func:`monodromy` (central finite differences). Newton's method
     does not care whether the orbit is stable: it also finds an orbit that has lost its stability
     (used by :func:`doubling_threshold`), but not one with a multiplier equal to 1.
 
