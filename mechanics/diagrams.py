@@ -2377,7 +2377,9 @@ def variable_length_pendulum_diagram(*, theta=0.45, l=1.0):
     measured from the downward vertical, positive anticlockwise, as in :func:`simple_pendulum`;
     above the ceiling the string is pulled upwards (arrow ``\\dot l < 0``), so the length of the
     swinging part changes with time while the bob swings. The chapter on canonical theory uses it
-    for the adiabatic invariant ``E / omega``.
+    for the adiabatic invariant, the action ``J`` (for small swings ``(E + m g l) / omega``, the
+    energy of the swing measured from the bottom of the well over the frequency; not ``E / omega``
+    with ``E = H``, whose zero is at the pivot's height).
 
     Parameters
     ----------
