@@ -492,10 +492,15 @@ DOCREF = re.compile(r"\{doc\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
 REF = re.compile(r"\{(?:ref|prf:ref)\}`(?:([^`<]*?)\s*<([^`>]+)>|([^`]+))`")
 
 
-def resolve_refs(text: str, refs: BookRefs, docname: str) -> str:
+def resolve_refs(text: str, refs: BookRefs, docname: str, forward: frozenset = frozenset()) -> str:
     """The markdown ``text`` of chapter ``docname`` with the references jupyterlab-myst cannot
     resolve written out as the HTML book prints them (see :class:`BookRefs`); what is unknown, or
-    is resolved by jupyterlab-myst itself (an equation of the same chapter), stays as it is."""
+    is resolved by jupyterlab-myst itself (an equation of the same chapter), stays as it is.
+
+    ``forward`` holds the labels of this chapter that are defined only further down the notebook:
+    jupyterlab-myst renders the cells in order and does not find a target that comes later, so a
+    ``{ref}`` to one of them is written out too (as its printed name, e.g. "Correction to the report").
+    """
     here = posixpath.dirname(docname)
 
     def numref(m):
@@ -522,9 +527,11 @@ def resolve_refs(text: str, refs: BookRefs, docname: str) -> str:
     def ref(m):
         text, label = (m.group(1), m.group(2)) if m.group(2) else (None, m.group(3))
         label = label.strip().lower()
-        if label not in refs.labels or refs.labels[label][0] == docname:
+        if label not in refs.labels or (refs.labels[label][0] == docname and label not in forward):
             return m.group(0)
         name, printed = refs.labels[label]
+        if name == docname:
+            return text or printed
         return link(text or printed, name)
 
     def docref(m):
@@ -545,11 +552,23 @@ def live_notebook(nb: dict, refs: BookRefs, docname: str) -> dict:
     """The chapter as the in-browser JupyterLab gets it: the Pyodide kernel, the book's references."""
     nb.setdefault("metadata", {})["kernelspec"] = {"name": "python", "display_name": "Python (Pyodide)",
                                                   "language": "python"}
-    for cell in nb.get("cells", []):
+    sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"]
+               for c in nb.get("cells", [])]
+    defined = [{(a or b).lower() for a, b in TARGET.findall(src)} if c.get("cell_type") == "markdown" else set()
+               for c, src in zip(nb.get("cells", []), sources)]
+    later: set = set()
+    forward_of = [frozenset()] * len(defined)
+    for i in range(len(defined) - 1, -1, -1):     # the labels first defined after cell i
+        forward_of[i] = frozenset(later - set().union(*defined[:i + 1]))
+        later |= defined[i]
+    for i, cell in enumerate(nb.get("cells", [])):
         if cell.get("cell_type") == "markdown":
-            source = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
-            cell["source"] = resolve_refs(source, refs, docname)
+            cell["source"] = resolve_refs(sources[i], refs, docname, forward_of[i])
     return nb
+
+
+#: Targets a markdown cell defines: ``(label)=``, a directive's ``:name:`` or ``:label:``.
+TARGET = re.compile(r"^\(([^)\s]+)\)=\s*$|^:(?:name|label):\s*(\S+)\s*$", re.M)
 
 
 def build_lite(app: Sphinx, outdir: pathlib.Path) -> dict:

@@ -204,3 +204,18 @@ def test_an_explorer_defined_in_its_cell_is_not_imported():
     assert book_live.explorer_code(own) == own.strip()      # runs as it is: the definition is in the cell
     both = "def explore_bowl():\n    return 1\n\nexplore_bowl()\nexplore_noether()"
     assert book_live.explorer_code(both).startswith("from mechanics.widgets import explore_noether\n")
+
+
+def test_forward_references_inside_a_chapter_are_written_out():
+    """jupyterlab-myst renders cells in order and misses a target defined further down: a reference to a
+    box of the closing section "The report revisited" is written out; one to a box above stays a link."""
+    here = "book/02_5_inertia_tensor"
+    box = "```{admonition} Correction to the report\n:class: warning\n:name: corr-here\nThe fix.\n```"
+    nb = {"cells": [{"cell_type": "markdown", "source": "the tensor (see {ref}`corr-here`)"},
+                    {"cell_type": "markdown", "source": box},
+                    {"cell_type": "markdown", "source": "as {ref}`the box <corr-here>` says"}], "metadata": {}}
+    out = book_live.live_notebook(nb, REFS, here)
+    assert out["cells"][0]["source"] == "the tensor (see Correction to the report)"
+    assert out["cells"][1]["source"] == box
+    assert out["cells"][2]["source"] == "as {ref}`the box <corr-here>` says"    # defined above: myst resolves it
+    assert book_live.resolve_refs("{ref}`the box <corr-here>`", REFS, here, frozenset({"corr-here"})) == "the box"
