@@ -105,6 +105,15 @@ PYODIDE_ROOTS = ("micropip", "ipython", "jedi", "sqlite3", "ssl", "numpy", "scip
 PRELOAD = ("micropip", "piplite", "ssl", "sqlite3", "ipykernel", "comm", "pyodide_kernel", "jedi", "ipython",
            "widgetsnbextension", "numpy", "scipy", "matplotlib", "sympy", "ipywidgets", "mechanics")
 
+#: The lean explorer runner (``static/book_live_worker.js``): the packages it loads before an
+#: explorer runs (their lockfile dependencies are added), the ones it loads only when an explorer
+#: imports them, and the dependencies it gives ipywidgets and mechanics instead of the lockfile's
+#: (no IPython: the runner has no kernel; sympy only when an explorer needs it).
+LEAN_PACKAGES = ("numpy", "scipy", "matplotlib", "ipywidgets", "mechanics")
+LEAN_OPTIONAL = ("sympy", "mpmath")
+LEAN_DEPENDS = {"ipywidgets": ["comm", "traitlets"], "mechanics": ["numpy", "scipy", "matplotlib", "ipywidgets"]}
+LEAN_FILE = "lean-runner.json"
+
 #: Run before a live explorer's own code: the book's figure style, as in each chapter's first
 #: (hidden) cell, so that the live figure looks like the static one it replaces.
 LIVE_PRELUDE = "from mechanics.plotting import use_book_style\nuse_book_style()\n"
@@ -595,9 +604,47 @@ def build_site(notebooks, outdir: pathlib.Path, refs: BookRefs | None = None) ->
                f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-widgets']}",
                f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-myst']}"]
         _run(cmd, cwd=tmp)
+    lean = lean_runner_config(target / "static" / "pyodide")
+    (target / "static" / "pyodide" / LEAN_FILE).write_text(json.dumps(lean, indent=1))
     size = sum(p.stat().st_size for p in target.rglob("*") if p.is_file())
-    summary.update(seconds=time.perf_counter() - t0, site_bytes=size)
+    summary.update(seconds=time.perf_counter() - t0, site_bytes=size, lean_bytes=lean["download_bytes"])
     return summary
+
+
+def lean_runner_config(pyodide_dir: pathlib.Path) -> dict:
+    """What the lean explorer runner needs to know of the site's Pyodide folder (``lean-runner.json``).
+
+    ``packages``: the lockfile names it loads at its start (:data:`LEAN_PACKAGES` and their
+    dependencies under :data:`LEAN_DEPENDS`); ``optional``: loaded when an explorer imports them;
+    ``depends``: the dependencies the runner gives those packages instead of the lockfile's;
+    ``imports``: top-level module -> package, for every package of the site (a module an explorer
+    imports that is not loaded yet is loaded from the site's lockfile, then the cell runs again);
+    ``download_bytes``: what a first start downloads (the Pyodide core and ``packages``), and
+    ``optional_bytes`` per optional package, so that the page can say what a start costs.
+    """
+    lock = json.loads((pyodide_dir / "pyodide-lock.json").read_text(encoding="utf-8"))
+    lean_lock = {"info": lock["info"], "packages": {k: dict(v) for k, v in lock["packages"].items()}}
+    for name, depends in LEAN_DEPENDS.items():
+        if name not in lean_lock["packages"]:
+            raise LiveBuildError(f"the lean runner needs {name}, which the site's pyodide-lock.json lacks")
+        lean_lock["packages"][name]["depends"] = list(depends)
+    packages = closure(lean_lock, LEAN_PACKAGES)
+    if any(n in packages for n in ("ipython", *LEAN_OPTIONAL)):
+        raise LiveBuildError(f"the lean runner's start would load {packages}")
+
+    def size(names):
+        return sum((pyodide_dir / lock["packages"][n]["file_name"]).stat().st_size for n in names)
+
+    core = sum((pyodide_dir / f).stat().st_size for f in ("pyodide.js", "pyodide.asm.js", "pyodide.asm.wasm",
+                                                          "python_stdlib.zip", "pyodide-lock.json"))
+    imports = {}
+    for name, entry in sorted(lock["packages"].items()):
+        for module in entry.get("imports", []):
+            imports.setdefault(module, name)
+    optional = {n: size([m for m in closure(lean_lock, [n]) if m not in packages]) for n in LEAN_OPTIONAL}
+    return {"pyodide": lock["info"]["version"], "packages": packages, "optional": list(LEAN_OPTIONAL),
+            "depends": LEAN_DEPENDS, "imports": imports, "download_bytes": core + size(packages),
+            "optional_bytes": optional}
 
 
 def on_build_finished(app: Sphinx, exception) -> None:
@@ -668,6 +715,8 @@ def page_context(app: Sphinx, pagename, templatename, context, doctree) -> None:
                          if b.parent.get("nb_element") == "cell_code_source")
             codes.append(explorer_code(block.astext()))
     config = {"root": context["pathto"](f"{LIVE_DIR}/", 1), "notebook": f"{pagename}.ipynb",
+              "worker": context["pathto"]("_static/book_live_worker.js", 1),
+              "runner": context["pathto"]("_static/book_live_runner.py", 1),
               "explorers": [LIVE_PRELUDE + code for code in codes]}
     app.add_js_file(None, body="window.BOOK_LIVE = " + json.dumps(config) + ";")
     app.add_js_file("book_live.js")
