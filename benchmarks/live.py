@@ -1,14 +1,18 @@
 """Speed of the live book in headless Chromium (not part of pytest).
 
-For each explorer chapter: seconds from the click on "Run this explorer live" to a working
-explorer (its figure shown), once with an empty browser cache (cold) and once more in the same
-browser profile (warm: the runtime and wheels come from the browser cache), and the median time
-from a slider key press to the new figure. Also the bytes a cold start downloads and the size of
-the built site. The pages are served from 127.0.0.1 and every other request is refused, as in the
-browser tests.
+For each explorer chapter, in a fresh browser profile: seconds from the click on "Run this
+explorer live" to a working explorer (its figure shown, the page's own clock), once with an empty
+browser cache (**cold**: a first visit, nothing starts before the click), then on a new page of
+the same profile (**warm**: the runtime and wheels come from the browser cache, and the page
+starts Python in the background as soon as the explorer is in view), clicking at once and again
+after ``--read`` seconds with the explorer in view (a reader who looks at it before clicking).
+Also the median time from a slider key press to the new figure, the bytes a start downloads, where
+a start's time goes (the worker's own clock: Pyodide booted, packages loaded, explorer built), and
+the size of the built site. The pages are served from 127.0.0.1; the network is off in the
+browser itself (no request routing, which would switch the HTTP cache off).
 
     python benchmarks/live.py                       # the book in _build/html
-    python benchmarks/live.py --html PATH --moves 9 --chapters 03_2_double_pendulum
+    python benchmarks/live.py --html PATH --moves 9 --read 5 --chapters 03_2_double_pendulum
 
 Prints a table and writes ``benchmarks/results/live.json`` (git-ignored).
 """
@@ -29,7 +33,8 @@ import contextlib  # noqa: E402
 
 from browser_helpers import (NETWORK_OFF_ARGS, OfflineBrowser, _QuietHandler, chromium_contexts,  # noqa: E402
                              serve as _serve)
-from test_browser_live import DIGEST_JS, IMAGE_JS, MESSAGE_JS, error_outputs, move_slider, start_explorer  # noqa: E402
+from test_browser_live import (CHANGED_JS, DIGEST_JS, IDLE_JS, MESSAGE_JS, STATE_JS, error_outputs,  # noqa: E402
+                               move_slider, start_explorer)
 
 SERVED = {"bytes": 0}
 
@@ -55,7 +60,7 @@ def offline_browser():
 
 
 CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations"]
-GOALS = {"cold_s": 15.0, "warm_s": 5.0, "move_ms": 300.0}
+GOALS = {"cold_s": 10.0, "warm_s": 3.0, "warm_over_cold": 0.3, "move_ms": 200.0}
 
 
 def site_size(html: pathlib.Path) -> dict:
@@ -65,67 +70,40 @@ def site_size(html: pathlib.Path) -> dict:
             "pyodide_MB": size(html / "live" / "static" / "pyodide") / 1e6}
 
 
-def one_start(browser, base: str, chapter: str, moves: int) -> dict:
-    """Open the chapter, click, wait for the explorer; then ``moves`` slider moves."""
+def one_start(browser, base: str, chapter: str, moves: int, read: float = 0.0) -> dict:
+    """Open the chapter, bring the explorer into view, wait ``read`` s, click, wait for the
+    explorer; then ``moves`` slider moves."""
     with browser.page(width=1300, height=1000) as (page, errors):
         page.goto(f"{base}/book/{chapter}.html", wait_until="load")
         served0 = SERVED["bytes"]
+        button = page.locator(".book-live-explorer-bar button").first
+        button.scroll_into_view_if_needed()
+        if read:
+            time.sleep(read)
         t0 = time.perf_counter()
-        _, frame = start_explorer(page)
-        ready = time.perf_counter() - t0
-        bad = error_outputs(frame)
+        start_explorer(page)
+        wall = time.perf_counter() - t0
+        st = page.evaluate(STATE_JS)
+        bad = error_outputs(page)
         times = []
         key = "ArrowRight"
         for i in range(moves):
-            src = frame.evaluate(IMAGE_JS)
+            if bad:
+                break
+            src = page.evaluate("() => document.querySelector('.book-live-lean .book-live-figure').src")
             t1 = time.perf_counter()
-            move_slider(frame, key)
-            frame.wait_for_function(f"(b) => ({IMAGE_JS})() !== b || ({MESSAGE_JS})().includes('Not possible')",
-                                    arg=src, timeout=60_000, polling="raf")
+            move_slider(page, key)
+            page.wait_for_function(CHANGED_JS, arg=src, timeout=60_000, polling="raf")
             times.append(time.perf_counter() - t1)
-            if "Not possible" in frame.evaluate(MESSAGE_JS):
+            page.wait_for_function(IDLE_JS, timeout=60_000, polling="raf")
+            if "Not possible" in page.evaluate(MESSAGE_JS):
                 key = "ArrowLeft" if key == "ArrowRight" else "ArrowRight"
-        frame.evaluate(DIGEST_JS)
+        if not bad:
+            page.evaluate(DIGEST_JS)
         nbytes = SERVED["bytes"] - served0
-    return {"ready_s": ready, "moves_ms": [1000 * t for t in times], "errors": bad, "downloaded_MB": nbytes / 1e6}
-
-
-def page_explorer_code(html: pathlib.Path, chapter: str) -> str:
-    """The code the chapter's first "Run this explorer live" button runs (from the built page)."""
-    import re
-    text = (html / "book" / f"{chapter}.html").read_text(encoding="utf-8")
-    match = re.search(r"window\.BOOK_LIVE = (\{.*?\});", text)
-    if match is None or not json.loads(match.group(1))["explorers"]:
-        raise SystemExit(f"book/{chapter}.html has no live explorer")
-    return json.loads(match.group(1))["explorers"][0]
-
-
-def phase_code(code: str) -> str:
-    """``code`` (an explorer cell ending in the explorer call) with clock readings (s since the
-    epoch, the browser's clock) when the kernel runs its first line, after ``import
-    mechanics.widgets``, and after the explorer is built, printed on a line ``PHASES t0 t1 t2``."""
-    import ast
-    last = ast.parse(code).body[-1]
-    lines = code.splitlines()
-    head, call = "\n".join(lines[:last.lineno - 1]), "\n".join(lines[last.lineno - 1:])
-    return (f"import time\n_t = [time.time()]\nimport mechanics.widgets\n_t.append(time.time())\n"
-            f"{head}\n_w = {call}\n_t.append(time.time())\nprint('PHASES', *_t)\n_w")
-
-
-def phases(browser, base: str, html: pathlib.Path, chapter: str) -> dict:
-    """Where a start's time goes: page open to kernel ready, the imports, building the explorer."""
-    import urllib.parse
-    code = phase_code(page_explorer_code(html, chapter))
-    query = urllib.parse.urlencode({"kernel": "python", "toolbar": "0", "showBanner": "0", "code": code})
-    with browser.page(width=1300, height=1000) as (page, errors):
-        t0 = time.time()
-        page.goto(f"{base}/live/repl/index.html?{query}")
-        page.wait_for_function("() => Array.from(document.querySelectorAll('.jp-OutputArea-output'))"
-                               ".some(o => o.textContent.includes('PHASES'))", timeout=300_000, polling=100)
-        text = page.evaluate("() => Array.from(document.querySelectorAll('.jp-OutputArea-output'))"
-                             ".map(o => o.textContent).join(' ')")
-    ready, imported, built = (float(x) for x in text.split("PHASES", 1)[1].split()[:3])
-    return {"kernel_ready_s": ready - t0, "imports_s": imported - ready, "explorer_s": built - imported}
+    return {"ready_s": st["seconds"] if st["seconds"] is not None else wall, "wall_s": wall,
+            "moves_ms": [1000 * t for t in times], "errors": bad, "downloaded_MB": nbytes / 1e6,
+            "timings": st["timings"]}
 
 
 def main(argv=None) -> int:
@@ -133,42 +111,47 @@ def main(argv=None) -> int:
     ap.add_argument("--html", type=pathlib.Path, default=ROOT / "_build" / "html")
     ap.add_argument("--chapters", nargs="*", default=CHAPTERS)
     ap.add_argument("--moves", type=int, default=7)
-    ap.add_argument("--phases", action="store_true",
-                    help="also split a warm start into kernel start, imports and explorer build")
+    ap.add_argument("--read", type=float, default=5.0,
+                    help="seconds the explorer is in view before the second warm click (0: no such start)")
     args = ap.parse_args(argv)
-    results = {"size": site_size(args.html), "chapters": {}}
+    results = {"size": site_size(args.html), "read_s": args.read, "chapters": {}}
     with serve(args.html) as base:
         for chapter in args.chapters:
             with offline_browser() as browser:          # a fresh profile: empty cache
                 cold = one_start(browser, base, chapter, args.moves)
                 warm = one_start(browser, base, chapter, args.moves)
-                split = phases(browser, base, args.html, chapter) if args.phases else None
+                read = one_start(browser, base, chapter, args.moves, read=args.read) if args.read else None
                 refused = list(browser.refused)
-            moves = cold["moves_ms"] + warm["moves_ms"]
+            moves = cold["moves_ms"] + warm["moves_ms"] + (read["moves_ms"] if read else [])
             results["chapters"][chapter] = {
-                "cold_s": cold["ready_s"], "warm_s": warm["ready_s"], "move_ms_median": statistics.median(moves),
+                "cold_s": cold["ready_s"], "warm_s": warm["ready_s"], "warm_read_s": read["ready_s"] if read else None,
+                "warm_over_cold": warm["ready_s"] / cold["ready_s"],
+                "move_ms_median": statistics.median(moves) if moves else float("nan"),
                 "move_ms": moves, "cold_downloaded_MB": cold["downloaded_MB"],
-                "warm_downloaded_MB": warm["downloaded_MB"], "errors": cold["errors"] + warm["errors"],
-                "refused": refused, "warm_phases": split}
+                "warm_downloaded_MB": warm["downloaded_MB"],
+                "errors": cold["errors"] + warm["errors"] + (read["errors"] if read else []),
+                "refused": refused, "cold_timings": cold["timings"], "warm_timings": warm["timings"]}
     out = ROOT / "benchmarks" / "results" / "live.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=1))
     s = results["size"]
     print(f"site {s['site_MB']:.1f} MB (live/ {s['live_MB']:.1f} MB, of which Pyodide and wheels {s['pyodide_MB']:.1f} MB)")
-    print(f"{'chapter':32s} {'cold s':>7s} {'warm s':>7s} {'move ms (median)':>17s} {'cold MB':>8s} {'warm MB':>8s}  problems")
+    print(f"{'chapter':28s} {'cold s':>7s} {'warm s':>7s} {'warm/cold':>9s} {'warm, read s':>12s} "
+          f"{'move ms':>8s} {'cold MB':>8s} {'warm MB':>8s}  problems")
     for chapter, r in results["chapters"].items():
         problems = r["errors"] + [f"refused {u}" for u in r["refused"]]
-        print(f"{chapter:32s} {r['cold_s']:7.1f} {r['warm_s']:7.1f} {r['move_ms_median']:17.0f} "
-              f"{r['cold_downloaded_MB']:8.1f} {r['warm_downloaded_MB']:8.1f}  {'; '.join(problems) or '-'}")
-    if args.phases:
-        print("a warm start, split (the REPL opened directly, no chapter page):")
-        for chapter, r in results["chapters"].items():
-            if r["warm_phases"]:
-                p = r["warm_phases"]
-                print(f"  {chapter:32s} page open to kernel ready {p['kernel_ready_s']:5.1f} s, import mechanics.widgets "
-                      f"{p['imports_s']:4.1f} s, build the explorer {p['explorer_s']:4.1f} s")
-    print(f"goals: cold <= {GOALS['cold_s']:.0f} s, warm <= {GOALS['warm_s']:.0f} s, "
-          f"median move <= {GOALS['move_ms']:.0f} ms")
+        read = f"{r['warm_read_s']:12.2f}" if r["warm_read_s"] is not None else f"{'-':>12s}"
+        print(f"{chapter:28s} {r['cold_s']:7.2f} {r['warm_s']:7.2f} {r['warm_over_cold']:9.2f} {read} "
+              f"{r['move_ms_median']:8.0f} {r['cold_downloaded_MB']:8.1f} {r['warm_downloaded_MB']:8.1f}  "
+              f"{'; '.join(problems) or '-'}")
+    print("where a start's time goes (the worker's clock, s since it started: Python booted, packages loaded, "
+          "explorer built):")
+    for chapter, r in results["chapters"].items():
+        for kind in ("cold", "warm"):
+            marks = ", ".join(f"{k} {v:.1f}" for k, v in r[f"{kind}_timings"])
+            print(f"  {chapter:28s} {kind}: {marks}")
+    print(f"goals: cold <= {GOALS['cold_s']:.0f} s, warm <= {GOALS['warm_s']:.0f} s and <= "
+          f"{GOALS['warm_over_cold']} of cold, median move <= {GOALS['move_ms']:.0f} ms")
     return 0
 
 

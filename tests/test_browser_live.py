@@ -1,10 +1,10 @@
 """The live book in a real browser (headless Chromium), with every request off 127.0.0.1 refused.
 
 The HTML book (``_build/html``, built by ``.ci/run`` just before pytest, live part included; or
-``BOOK_HTML=/path/to/html``) is served from 127.0.0.1. For three chapters the test clicks the
-explorer's "Run this explorer live" button, waits for the working explorer (Python in the page:
-JupyterLite, Pyodide kernel), moves a slider and checks that the figure changed, with no error
-output and no request to another host. A fourth test opens a chapter in the full in-browser
+``BOOK_HTML=/path/to/html``) is served from 127.0.0.1. For each chapter of :data:`EXPLORER_CHAPTERS`
+the test clicks the explorer's "Run this explorer live" button, waits for the working explorer (the
+lean runner: Pyodide in a Web Worker, HTML controls in the page), moves a slider and checks that
+the figure changed, with no error message, no stderr and no request to another host. A fourth test opens a chapter in the full in-browser
 JupyterLab (``live/lab/``) and runs all its cells. Screenshots before and after the slider move go
 to ``test-artifacts/screenshots/``. Every wait is on a condition, bounded by a timeout.
 
@@ -73,30 +73,45 @@ def browsers():
         yield b
 
 
-# --------------------------------------------------------------------------- in-frame helpers
-IMAGE_JS = "() => { const i = document.querySelector('.jp-OutputArea-output .widget-image, " \
-           ".jp-OutputArea-output .jupyter-widgets img'); return i && i.src ? i.src : null; }"
+# --------------------------------------------------------------------------- in-page helpers
+# The lean runner's explorer (book_live.js, class View): HTML controls, a message, the figure (a blob:
+# URL of the PNG the worker rendered) and the stderr lines of the explorer's Python, if any.
+IMAGE_JS = "() => { const i = document.querySelector('.book-live-lean .book-live-figure'); " \
+           "return i && i.src ? i.src : null; }"
 DIGEST_JS = f"""async () => {{
   const src = ({IMAGE_JS})();
   const bytes = new Uint8Array(await (await fetch(src)).arrayBuffer());
   const hash = await crypto.subtle.digest('SHA-256', bytes);
   return Array.from(new Uint8Array(hash)).map(b => b.toString(16).padStart(2, '0')).join('');
 }}"""
-OUTPUTS_JS = """() => Array.from(document.querySelectorAll('.jp-OutputArea-output')).map(
-    o => ({mime: o.getAttribute('data-mime-type') || '', text: (o.textContent || '').slice(0, 400)}))"""
-MESSAGE_JS = """() => Array.from(document.querySelectorAll('.widget-html-content'))
+MESSAGE_JS = """() => Array.from(document.querySelectorAll('.book-live-lean .book-live-message'))
                       .map(e => e.textContent).join(' ').trim()"""
+STATE_JS = """() => { const c = document.querySelector('.book-live-explorer');
+  const stderr = document.querySelector('.book-live-lean .book-live-stderr');
+  const note = document.querySelector('.book-live-explorer-bar .book-live-note');
+  return {state: c ? c.dataset.bookLive || '' : '', note: note ? note.textContent : '',
+          stderr: stderr && !stderr.hidden ? stderr.textContent : '',
+          failed: !!document.querySelector('.book-live-lean[data-failed="1"]'),
+          seconds: c && c.dataset.bookLiveSeconds ? Number(c.dataset.bookLiveSeconds) : null,
+          timings: c && c.dataset.bookLiveTimings ? JSON.parse(c.dataset.bookLiveTimings) : []}; }"""
 CHANGED_JS = f"(before) => ({IMAGE_JS})() !== before || ({MESSAGE_JS})().includes('Not possible')"
+#: Idle: no control change waiting for its figure.
+IDLE_JS = "() => !document.querySelector('.book-live-lean[data-busy]')"
 
 
-def error_outputs(frame) -> list[str]:
-    """Tracebacks and unexpected stderr in the JupyterLite output areas of ``frame``."""
+def error_outputs(page) -> list[str]:
+    """What went wrong in the live explorer of ``page``: a start that failed, an explorer that stopped
+    (its message), stderr of its Python."""
+    st = page.evaluate(STATE_JS)
     bad = []
-    for out in frame.evaluate(OUTPUTS_JS):
-        if out["mime"] == "application/vnd.jupyter.error" or "Traceback" in out["text"]:
-            bad.append(f"error output: {out['text']}")
-        elif out["mime"] == "application/vnd.jupyter.stderr" and not any(h in out["text"] for h in HARMLESS_STDERR):
-            bad.append(f"stderr output: {out['text']}")
+    if st["state"] == "failed":
+        bad.append(f"the explorer did not start: {st['note']}")
+    if st["failed"]:
+        bad.append(f"the explorer stopped: {page.evaluate(MESSAGE_JS)}")
+    if "Traceback" in page.evaluate(MESSAGE_JS):
+        bad.append(f"a traceback in the explorer's message: {page.evaluate(MESSAGE_JS)[:400]}")
+    if st["stderr"] and not any(h in st["stderr"] for h in HARMLESS_STDERR):
+        bad.append(f"stderr output: {st['stderr'][:400]}")
     return bad
 
 
@@ -114,20 +129,20 @@ def page_errors(errors: list[str], console: list[str]) -> list[str]:
 
 
 def start_explorer(page):
-    """Click the first "Run this explorer live" button; return the explorer's frame."""
+    """Click the first "Run this explorer live" button; wait until the explorer runs (or failed).
+    Returns the note beside the button as it was just after the click."""
     button = page.locator(".book-live-explorer-bar button").first
     button.scroll_into_view_if_needed()
     button.click()
-    handle = page.wait_for_selector("iframe.book-live-frame")
-    frame = handle.content_frame()
-    frame.wait_for_function(f"() => !!({IMAGE_JS})() || document.querySelector('.jp-OutputArea-output"
-                            "[data-mime-type=\"application/vnd.jupyter.error\"]')",
-                            timeout=LIVE_READY_MS, polling=250)
-    return handle, frame
+    first_note = page.evaluate(STATE_JS)["note"]
+    page.wait_for_function("() => { const c = document.querySelector('.book-live-explorer');"
+                           " return c && (c.dataset.bookLive === 'ready' || c.dataset.bookLive === 'failed'); }",
+                           timeout=LIVE_READY_MS, polling=100)
+    return first_note
 
 
-def move_slider(frame, key: str = "ArrowRight", presses: int = 1) -> None:
-    handle = frame.locator(".widget-slider .noUi-handle").first
+def move_slider(page, key: str = "ArrowRight", presses: int = 1) -> None:
+    handle = page.locator(".book-live-lean input[type=range]").first
     handle.scroll_into_view_if_needed()
     handle.focus()
     for _ in range(presses):
@@ -144,33 +159,34 @@ def check_live_explorer(browser, site: str, chapter: str) -> list[str]:
         static = page.locator(".book-live-explorer .cell_output").first
         if page.locator(".book-live-explorer-bar button").count() == 0:
             return [f"{chapter}: no 'Run this explorer live' button on the page"]
-        handle, frame = start_explorer(page)
-        problems = error_outputs(frame)
+        first_note = start_explorer(page)
+        problems = error_outputs(page)
+        if not ("starting Python in your browser" in first_note or "running in your browser" in first_note):
+            problems.append(f"the note does not say what happens after the click: {first_note!r}")
         if problems:
             return problems
         if static.count() and static.is_visible():
             problems.append("the static figure is still shown next to the live explorer")
-        # the note beside the button follows the frame: it says the explorer is running
-        page.wait_for_function("() => { const c = document.querySelector('.book-live-explorer');"
-                               " return c && c.dataset.bookLive !== 'started'; }", timeout=FIGURE_CHANGE_MS,
-                               polling=250)
         note = page.locator(".book-live-explorer-bar .book-live-note").first.inner_text()
         if "running in your browser" not in note:
             problems.append(f"the note beside the button does not say the explorer runs: {note!r}")
-        frame.locator(".widget-slider").first.wait_for(state="visible")
-        handle.scroll_into_view_if_needed()
+        if page.locator("iframe").count():
+            problems.append("the explorer opened a frame (JupyterLite), not the lean runner")
+        page.locator(".book-live-lean input[type=range]").first.wait_for(state="visible")
+        page.locator(".book-live-lean").first.scroll_into_view_if_needed()
         page.screenshot(path=str(screenshot_path(f"live_{chapter}_before")))
-        before = frame.evaluate(DIGEST_JS)
+        before = page.evaluate(DIGEST_JS)
         for key, presses in (("ArrowRight", 1), ("ArrowLeft", 2)):
-            src = frame.evaluate(IMAGE_JS)
-            move_slider(frame, key, presses)
-            frame.wait_for_function(CHANGED_JS, arg=src, timeout=FIGURE_CHANGE_MS, polling=100)
-            if "Not possible" not in frame.evaluate(MESSAGE_JS):
+            src = page.evaluate(IMAGE_JS)
+            move_slider(page, key, presses)
+            page.wait_for_function(CHANGED_JS, arg=src, timeout=FIGURE_CHANGE_MS, polling=100)
+            page.wait_for_function(IDLE_JS, timeout=FIGURE_CHANGE_MS, polling=100)
+            if "Not possible" not in page.evaluate(MESSAGE_JS):
                 break
         page.screenshot(path=str(screenshot_path(f"live_{chapter}_after")))
-        if frame.evaluate(DIGEST_JS) == before:
-            problems.append(f"moving the slider did not change the figure (message: {frame.evaluate(MESSAGE_JS)!r})")
-        problems += error_outputs(frame)
+        if page.evaluate(DIGEST_JS) == before:
+            problems.append(f"moving the slider did not change the figure (message: {page.evaluate(MESSAGE_JS)!r})")
+        problems += error_outputs(page)
         problems += page_errors(errors, console)
     problems += [f"network request refused: {u}" for u in browser.refused[refused_before:]]
     return problems

@@ -304,6 +304,7 @@
                              "to recompute the figure";
           cell.dataset.bookLive = "ready";
           cell.dataset.bookLiveSeconds = seconds.toFixed(2);
+          cell.dataset.bookLiveTimings = JSON.stringify(msg.timings || []);
         });
       }, {once: true});
     });

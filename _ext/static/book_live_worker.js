@@ -16,6 +16,9 @@ let queue = Promise.resolve();   // one Python job at a time, in the order the p
 
 function post(msg, transfer) { self.postMessage(msg, transfer || []); }
 function status(text, extra) { post(Object.assign({type: "status", text: text}, extra || {})); }
+const T0 = performance.now();
+const timings = [];      // [phase, seconds since the worker started], posted with every answer
+function mark(phase) { timings.push([phase, Math.round(performance.now() - T0) / 1000]); }
 
 async function loadPackages(names) {
   const todo = names.filter((n) => !loaded.has(n));
@@ -35,17 +38,21 @@ async function boot(init) {
     if (lock.packages[name]) lock.packages[name].depends = depends;
   }
   const lockURL = URL.createObjectURL(new Blob([JSON.stringify(lock)], {type: "application/json"}));
+  mark("lock");
   importScripts(init.indexURL + "pyodide.js");
   status("starting Python", {phase: "python"});
   py = await loadPyodide({indexURL: init.indexURL, lockFileURL: lockURL, fullStdLib: false,
                           stdout: () => {}, stderr: (line) => post({type: "stderr", text: line})});
+  mark("python");
   status("loading numpy, scipy, matplotlib", {phase: "packages"});
   const extra = (init.extra || []).filter((n) => lean.optional.includes(n));
   await loadPackages(lean.packages.concat(extra));
+  mark("packages");
   const source = await (await fetch(init.runnerURL)).text();
   py.FS.writeFile("/home/pyodide/book_live_runner.py", source);
   runner = py.pyimport("book_live_runner");
   runner.ipython_stub();
+  mark("runner");
   status("Python ready", {phase: "ready", seconds: (performance.now() - t0) / 1000});
 }
 
@@ -70,9 +77,12 @@ async function start(id, code) {
     if (!result.ok && pkg && !loaded.has(pkg)) {
       status(`loading ${pkg}`, {phase: "packages", id: id, extra: pkg});
       await loadPackages([pkg]);
+      mark("load " + pkg);
       post({type: "loaded", name: pkg});
       continue;   // run the cell again, now that its module is there
     }
+    mark("explorer " + id);
+    result.timings = timings.slice();
     reply(result.ok ? "ready" : "failed", id, result);
     return;
   }
