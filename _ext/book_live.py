@@ -32,8 +32,10 @@ The cache folder can be moved with ``BOOK_LIVE_CACHE``.
 
 from __future__ import annotations
 
+import ast
 import base64
 import dataclasses
+import functools
 import hashlib
 import json
 import os
@@ -689,6 +691,114 @@ def explorer_code(source: str) -> str | None:
     return f"from mechanics.widgets import {', '.join(names)}\n{source.strip()}"
 
 
+def _import_names(node, package: str) -> list[str]:
+    """Absolute module names an ``import`` / ``from ... import`` statement of module ``package``.x loads
+    (``from .a import b`` -> ``mechanics.a`` and ``mechanics.a.b``: ``b`` may be a submodule)."""
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names]
+    if node.level:
+        base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+        module = f"{base}.{node.module}" if node.module else base
+    else:
+        module = node.module or ""
+    return [module] + [f"{module}.{a.name}" for a in node.names if a.name != "*"]
+
+
+def _toplevel_imports(tree, package: str) -> set[str]:
+    """Modules imported when a module runs (function bodies are not run then, class bodies are)."""
+    out, todo = set(), list(ast.iter_child_nodes(tree))
+    while todo:
+        node = todo.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            continue
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            out.update(_import_names(node, package))
+        todo.extend(ast.iter_child_nodes(node))
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _mechanics_module(name: str):
+    """(AST, its top-level imports) of module ``name`` of the repository's ``mechanics`` (None if absent)."""
+    rel = pathlib.Path(*name.split("."))
+    path = ROOT / rel.with_suffix(".py")
+    if not path.exists():
+        path = ROOT / rel / "__init__.py"
+    if not path.exists():
+        return None
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    return tree, _toplevel_imports(tree, package)
+
+
+def _function_imports(module: str, function: str) -> set[str]:
+    """Modules a call of ``module.function`` imports in its body, following calls of the module's
+    own functions by name."""
+    found = _mechanics_module(module)
+    if found is None:
+        return set()
+    tree = found[0]
+    package = module.rsplit(".", 1)[0]
+    defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    out, seen, todo = set(), set(), [function]
+    while todo:
+        name = todo.pop()
+        if name in seen or name not in defs:
+            continue
+        seen.add(name)
+        for node in ast.walk(defs[name]):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                out.update(_import_names(node, package))
+            elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+                todo.append(node.func.id)
+    return out
+
+
+def explorer_imports(code: str) -> set[str]:
+    """Top-level names of the modules outside ``mechanics`` that running an explorer cell imports,
+    found without running it: the cell's imports, the imports in the bodies of the ``mechanics``
+    functions it imports (and of the module's functions they call), and the module-level imports
+    of every ``mechanics`` module reached. A lower bound (an import deeper inside a called function
+    of another module is not seen): the lean runner loads a missing module's package when the
+    cell raises ``ModuleNotFoundError`` and runs the cell again."""
+    import mechanics  # the lazy exports: name -> submodule
+
+    tree = ast.parse(code)
+    modules = set(_toplevel_imports(tree, "__main__"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "mechanics":
+            for alias in node.names:
+                if node.module == "mechanics" and alias.name in getattr(mechanics, "_SUBMODULE_OF", {}):
+                    modules.add(f"mechanics.{mechanics._SUBMODULE_OF[alias.name]}")
+                modules |= _function_imports(node.module, alias.name)
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for inner in ast.walk(node):
+                if isinstance(inner, (ast.Import, ast.ImportFrom)):
+                    modules.update(_import_names(inner, "__main__"))
+    seen, todo, external = set(), list(modules), set()
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        if name.split(".")[0] != "mechanics":
+            external.add(name.split(".")[0])
+            continue
+        parts = name.split(".")
+        todo.extend(".".join(parts[:k]) for k in range(1, len(parts)))      # parent packages run first
+        found = _mechanics_module(name)
+        if found is not None:
+            todo.extend(found[1])
+    return external
+
+
+def explorer_packages(code: str) -> list[str]:
+    """The optional packages of the lean runner (:data:`LEAN_OPTIONAL`) an explorer cell needs:
+    loaded with the others at the start instead of after a first failed run."""
+    imports = explorer_imports(code)
+    return [name for name in LEAN_OPTIONAL if name in imports]
+
+
 def mark_explorer_cells(app: Sphinx, doctree, docname: str) -> None:
     """Give every explorer cell the class ``book-live-explorer`` (the page script finds them)."""
     if not app.config.book_live:
@@ -717,7 +827,8 @@ def page_context(app: Sphinx, pagename, templatename, context, doctree) -> None:
     config = {"root": context["pathto"](f"{LIVE_DIR}/", 1), "notebook": f"{pagename}.ipynb",
               "worker": context["pathto"]("_static/book_live_worker.js", 1),
               "runner": context["pathto"]("_static/book_live_runner.py", 1),
-              "explorers": [LIVE_PRELUDE + code for code in codes]}
+              "explorers": [LIVE_PRELUDE + code for code in codes],
+              "explorer_packages": [explorer_packages(LIVE_PRELUDE + code) for code in codes]}
     app.add_js_file(None, body="window.BOOK_LIVE = " + json.dumps(config) + ";")
     app.add_js_file("book_live.js")
     app.add_css_file("book_live.css")

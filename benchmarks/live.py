@@ -4,15 +4,16 @@ For each explorer chapter, in a fresh browser profile: seconds from the click on
 explorer live" to a working explorer (its figure shown, the page's own clock), once with an empty
 browser cache (**cold**: a first visit, nothing starts before the click), then on a new page of
 the same profile (**warm**: the runtime and wheels come from the browser cache, and the page
-starts Python in the background as soon as the explorer is in view), clicking at once and again
-after ``--read`` seconds with the explorer in view (a reader who looks at it before clicking).
+starts Python in the background as soon as the explorer is within a screen of the window),
+clicking at once and again once that background start has finished (a reader who looks at the
+explorer, or reads on, for as long as the background start takes; that time is reported too).
 Also the median time from a slider key press to the new figure, the bytes a start downloads, where
 a start's time goes (the worker's own clock: Pyodide booted, packages loaded, explorer built), and
 the size of the built site. The pages are served from 127.0.0.1; the network is off in the
 browser itself (no request routing, which would switch the HTTP cache off).
 
     python benchmarks/live.py                       # the book in _build/html
-    python benchmarks/live.py --html PATH --moves 9 --read 5 --chapters 03_2_double_pendulum
+    python benchmarks/live.py --html PATH --moves 9 --chapters 03_2_double_pendulum
 
 Prints a table and writes ``benchmarks/results/live.json`` (git-ignored).
 """
@@ -70,16 +71,23 @@ def site_size(html: pathlib.Path) -> dict:
             "pyodide_MB": size(html / "live" / "static" / "pyodide") / 1e6}
 
 
-def one_start(browser, base: str, chapter: str, moves: int, read: float = 0.0) -> dict:
-    """Open the chapter, bring the explorer into view, wait ``read`` s, click, wait for the
-    explorer; then ``moves`` slider moves."""
+PREPARED_JS = "() => { const c = document.querySelector('.book-live-explorer');" \
+              " return !!c && (c.dataset.bookLivePrepared === 'ready' || c.dataset.bookLivePrepared === 'failed'); }"
+
+
+def one_start(browser, base: str, chapter: str, moves: int, prepared: bool = False) -> dict:
+    """Open the chapter, bring the explorer into view, (``prepared``) wait until the page's
+    background start has built the explorer, click, wait for the explorer; then ``moves`` slider moves."""
     with browser.page(width=1300, height=1000) as (page, errors):
         page.goto(f"{base}/book/{chapter}.html", wait_until="load")
         served0 = SERVED["bytes"]
         button = page.locator(".book-live-explorer-bar button").first
         button.scroll_into_view_if_needed()
-        if read:
-            time.sleep(read)
+        background = None
+        if prepared:
+            t_in_view = time.perf_counter()
+            page.wait_for_function(PREPARED_JS, timeout=300_000, polling=100)
+            background = time.perf_counter() - t_in_view
         t0 = time.perf_counter()
         start_explorer(page)
         wall = time.perf_counter() - t0
@@ -103,7 +111,7 @@ def one_start(browser, base: str, chapter: str, moves: int, read: float = 0.0) -
         nbytes = SERVED["bytes"] - served0
     return {"ready_s": st["seconds"] if st["seconds"] is not None else wall, "wall_s": wall,
             "moves_ms": [1000 * t for t in times], "errors": bad, "downloaded_MB": nbytes / 1e6,
-            "timings": st["timings"]}
+            "timings": st["timings"], "background_s": background}
 
 
 def main(argv=None) -> int:
@@ -111,20 +119,22 @@ def main(argv=None) -> int:
     ap.add_argument("--html", type=pathlib.Path, default=ROOT / "_build" / "html")
     ap.add_argument("--chapters", nargs="*", default=CHAPTERS)
     ap.add_argument("--moves", type=int, default=7)
-    ap.add_argument("--read", type=float, default=5.0,
-                    help="seconds the explorer is in view before the second warm click (0: no such start)")
+    ap.add_argument("--no-prepared", action="store_true",
+                    help="leave out the warm start clicked after the background start")
     args = ap.parse_args(argv)
-    results = {"size": site_size(args.html), "read_s": args.read, "chapters": {}}
+    results = {"size": site_size(args.html), "chapters": {}}
     with serve(args.html) as base:
         for chapter in args.chapters:
             with offline_browser() as browser:          # a fresh profile: empty cache
                 cold = one_start(browser, base, chapter, args.moves)
                 warm = one_start(browser, base, chapter, args.moves)
-                read = one_start(browser, base, chapter, args.moves, read=args.read) if args.read else None
+                read = None if args.no_prepared else one_start(browser, base, chapter, args.moves, prepared=True)
                 refused = list(browser.refused)
             moves = cold["moves_ms"] + warm["moves_ms"] + (read["moves_ms"] if read else [])
             results["chapters"][chapter] = {
-                "cold_s": cold["ready_s"], "warm_s": warm["ready_s"], "warm_read_s": read["ready_s"] if read else None,
+                "cold_s": cold["ready_s"], "warm_s": warm["ready_s"],
+                "warm_prepared_s": read["ready_s"] if read else None,
+                "background_s": read["background_s"] if read else None,
                 "warm_over_cold": warm["ready_s"] / cold["ready_s"],
                 "move_ms_median": statistics.median(moves) if moves else float("nan"),
                 "move_ms": moves, "cold_downloaded_MB": cold["downloaded_MB"],
@@ -136,11 +146,12 @@ def main(argv=None) -> int:
     out.write_text(json.dumps(results, indent=1))
     s = results["size"]
     print(f"site {s['site_MB']:.1f} MB (live/ {s['live_MB']:.1f} MB, of which Pyodide and wheels {s['pyodide_MB']:.1f} MB)")
-    print(f"{'chapter':28s} {'cold s':>7s} {'warm s':>7s} {'warm/cold':>9s} {'warm, read s':>12s} "
-          f"{'move ms':>8s} {'cold MB':>8s} {'warm MB':>8s}  problems")
+    print(f"{'chapter':28s} {'cold s':>7s} {'warm s':>7s} {'warm/cold':>9s} {'prepared s':>10s} "
+          f"{'(bg s)':>7s} {'move ms':>8s} {'cold MB':>8s} {'warm MB':>8s}  problems")
     for chapter, r in results["chapters"].items():
         problems = r["errors"] + [f"refused {u}" for u in r["refused"]]
-        read = f"{r['warm_read_s']:12.2f}" if r["warm_read_s"] is not None else f"{'-':>12s}"
+        read = (f"{r['warm_prepared_s']:10.2f} {r['background_s']:7.1f}" if r["warm_prepared_s"] is not None
+                else f"{'-':>10s} {'-':>7s}")
         print(f"{chapter:28s} {r['cold_s']:7.2f} {r['warm_s']:7.2f} {r['warm_over_cold']:9.2f} {read} "
               f"{r['move_ms_median']:8.0f} {r['cold_downloaded_MB']:8.1f} {r['warm_downloaded_MB']:8.1f}  "
               f"{'; '.join(problems) or '-'}")
@@ -150,6 +161,8 @@ def main(argv=None) -> int:
         for kind in ("cold", "warm"):
             marks = ", ".join(f"{k} {v:.1f}" for k, v in r[f"{kind}_timings"])
             print(f"  {chapter:28s} {kind}: {marks}")
+    print("prepared: a warm start clicked once the background start (begun when the explorer came within a "
+          "screen of the window) had built the explorer; (bg s): how long that took")
     print(f"goals: cold <= {GOALS['cold_s']:.0f} s, warm <= {GOALS['warm_s']:.0f} s and <= "
           f"{GOALS['warm_over_cold']} of cold, median move <= {GOALS['move_ms']:.0f} ms")
     return 0

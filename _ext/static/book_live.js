@@ -56,7 +56,7 @@
     } catch (e) { /* private mode: no warm start in the background, the click still works */ }
   }
 
-  function Runner() {
+  function Runner(packages) {
     const warm = warmState();
     this.t0 = performance.now();
     this.phase = "starting Python";
@@ -70,7 +70,8 @@
     this.worker.onmessage = (event) => this.receive(event.data);
     this.worker.onerror = (event) => this.fail("the Python worker could not start: " + (event.message || "error"));
     this.worker.postMessage({type: "init", indexURL: absolute(cfg.root + "static/pyodide/"),
-                             runnerURL: absolute(cfg.runner), extra: warm ? warm.extra : []});
+                             runnerURL: absolute(cfg.runner),
+                             extra: (warm ? warm.extra : []).concat(packages || [])});
   }
   Runner.prototype.receive = function (msg) {
     if (msg.type === "status") {
@@ -106,17 +107,17 @@
     });
   };
   // Start explorer ``id`` (its cell's code); a promise of the worker's "ready" or "failed" message.
-  Runner.prototype.start = function (id, code) {
+  Runner.prototype.start = function (id, code, packages) {
     if (this.failure) return Promise.resolve({type: "failed", id: id, error: this.failure});
     return new Promise((resolve) => {
       this.waiting[id] = {resolve: resolve};
-      this.worker.postMessage({type: "start", id: id, code: code});
+      this.worker.postMessage({type: "start", id: id, code: code, packages: packages || []});
     });
   };
   Runner.prototype.set = function (id, name, value, seq) {
     this.worker.postMessage({type: "set", id: id, name: name, value: value, seq: seq});
   };
-  function getRunner() { if (!runner) runner = new Runner(); return runner; }
+  function getRunner(packages) { if (!runner) runner = new Runner(packages); return runner; }
 
   function escapeHtml(text) {
     const d = document.createElement("div");
@@ -249,8 +250,13 @@
     const cells = Array.from(document.querySelectorAll(".book-live-explorer"));
     const starts = {};          // explorer index -> promise of the worker's answer (background or click)
     const warm = !!warmState() && typeof Worker !== "undefined";
-    const begin = (i) => {
-      if (!starts[i]) starts[i] = getRunner().start(String(i), cfg.explorers[i]);
+    const packages = (i) => (cfg.explorer_packages || [])[i] || [];
+    const begin = (i, background) => {
+      if (!starts[i]) {
+        starts[i] = getRunner(packages(i)).start(String(i), cfg.explorers[i], packages(i));
+        cells[i].dataset.bookLivePrepared = background ? "started" : "";
+        if (background) starts[i].then((msg) => { cells[i].dataset.bookLivePrepared = msg.type; });
+      }
       return starts[i];
     };
     cells.forEach((cell, i) => {
@@ -271,7 +277,7 @@
         b.disabled = true;
         cell.dataset.bookLive = "started";
         const t0 = performance.now();
-        const r = getRunner();
+        const r = getRunner(packages(i));
         const first = !warm;
         let cost = "";
         r.lean.then((lean) => {
@@ -317,9 +323,9 @@
           if (!e.isIntersecting) return;
           seen.unobserve(e.target);
           const i = cells.indexOf(e.target);
-          if (i >= 0 && cfg.explorers[i]) begin(i);
+          if (i >= 0 && cfg.explorers[i]) begin(i, true);
         });
-      }, {rootMargin: "200px 0px"});
+      }, {rootMargin: "100% 0px"});     // within a screen of the window
       cells.forEach((c) => seen.observe(c));
     }
   }

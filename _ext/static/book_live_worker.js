@@ -38,6 +38,12 @@ async function boot(init) {
     if (lock.packages[name]) lock.packages[name].depends = depends;
   }
   const lockURL = URL.createObjectURL(new Blob([JSON.stringify(lock)], {type: "application/json"}));
+  const extra = (init.extra || []).filter((n) => lock.packages[n] && !lean.packages.includes(n));
+  const wanted = lean.packages.concat(extra);
+  // The wheels download while Python boots (into the browser's HTTP cache, where Pyodide's own
+  // requests then find them); the next pages read them from there.
+  const prefetch = wanted.map((n) => fetch(init.indexURL + lock.packages[n].file_name)
+    .then((r) => r.arrayBuffer()).catch(() => null));
   mark("lock");
   importScripts(init.indexURL + "pyodide.js");
   status("starting Python", {phase: "python"});
@@ -45,8 +51,9 @@ async function boot(init) {
                           stdout: () => {}, stderr: (line) => post({type: "stderr", text: line})});
   mark("python");
   status("loading numpy, scipy, matplotlib", {phase: "packages"});
-  const extra = (init.extra || []).filter((n) => lean.optional.includes(n));
-  await loadPackages(lean.packages.concat(extra));
+  await Promise.all(prefetch);
+  mark("downloaded");
+  await loadPackages(wanted);
   mark("packages");
   const source = await (await fetch(init.runnerURL)).text();
   py.FS.writeFile("/home/pyodide/book_live_runner.py", source);
@@ -68,7 +75,14 @@ function reply(type, id, result, seq) {
   post(Object.assign({type: type, id: id, seq: seq}, result), png ? [png.buffer] : []);
 }
 
-async function start(id, code) {
+async function start(id, code, packages) {
+  const more = (packages || []).filter((n) => !loaded.has(n));
+  if (more.length) {
+    status(`loading ${more.join(", ")}`, {phase: "packages", id: id});
+    await loadPackages(more);
+    more.forEach((n) => post({type: "loaded", name: n}));
+    mark("load " + more.join(" "));
+  }
   status("building the explorer", {phase: "explorer", id: id});
   for (let attempt = 0; attempt < 4; attempt++) {
     const result = toJs(runner.start(id, code));
@@ -90,7 +104,7 @@ async function start(id, code) {
 
 function handle(msg) {
   if (msg.type === "init") return boot(msg);
-  if (msg.type === "start") return start(msg.id, msg.code);
+  if (msg.type === "start") return start(msg.id, msg.code, msg.packages);
   if (msg.type === "set") {
     const result = toJs(runner.set_value(msg.id, msg.name, msg.value));
     reply("update", msg.id, result, msg.seq);
