@@ -317,14 +317,24 @@
     // A visit whose assets are in the browser's cache (a start on an earlier page): start Python
     // and build the explorer in the background once it scrolls into view, so that a click shows it
     // at once. A first visit downloads nothing until the reader clicks.
+    // One background start at a time, and none once the reader has started an explorer (its
+    // slider moves must not wait behind another explorer's start in the one Python).
     if (warm && "IntersectionObserver" in window) {
+      const near = new Set();
+      let busy = false;
+      const next = () => {
+        if (busy || cells.some((c) => c.dataset.bookLive)) return;
+        const i = cells.findIndex((c, k) => near.has(k) && !starts[k] && cfg.explorers[k]);
+        if (i < 0) return;
+        busy = true;
+        begin(i, true).then(() => { busy = false; next(); });
+      };
       const seen = new IntersectionObserver((entries) => {
         entries.forEach((e) => {
-          if (!e.isIntersecting) return;
-          seen.unobserve(e.target);
           const i = cells.indexOf(e.target);
-          if (i >= 0 && cfg.explorers[i]) begin(i, true);
+          if (e.isIntersecting) near.add(i); else near.delete(i);
         });
+        next();
       }, {rootMargin: "100% 0px"});     // within a screen of the window
       cells.forEach((c) => seen.observe(c));
     }
