@@ -37,10 +37,12 @@ RUN_ALL_MS = 600_000
 #: list, so matplotlib's notice "building the font cache" would mean the repacking went wrong.)
 HARMLESS_STDERR: tuple[str, ...] = ()
 
-#: Chapters whose explorer is started live (double pendulum, heavy top, one rigid-body explorer, and the
-#: explorers of the chapters beyond the report on orbits and on action-angle variables).
+#: Chapters whose explorer is started live (double pendulum, heavy top, one rigid-body explorer, the
+#: explorers of the chapters beyond the report on orbits and on action-angle variables, the rolling
+#: disc, and the how-to chapter's explorer built in the cell itself with ``Explorer``).
 EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations",
-                     "03_0_central_forces", "03_2b_canonical_theory"]
+                     "03_0_central_forces", "03_2b_canonical_theory", "03_7_rolling_without_slipping",
+                     "02_3d_your_own_system"]
 #: The chapter run cell by cell in the in-browser JupyterLab.
 LAB_CHAPTER = "02_5_inertia_tensor"
 
