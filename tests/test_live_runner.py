@@ -17,6 +17,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 STATIC = ROOT / "_ext" / "static"
 sys.path.insert(0, str(STATIC))
 sys.path.insert(0, str(ROOT / "_ext"))
+ORIGINAL_ENV = dict(__import__("os").environ)     # before the runner is imported
 
 import book_live  # noqa: E402
 import book_live_runner as runner  # noqa: E402
@@ -192,3 +193,10 @@ def test_lean_runner_config_needs_the_packages(tmp_path):
     (site / "pyodide-lock.json").write_text(json.dumps(lock))
     with pytest.raises(book_live.LiveBuildError, match="mechanics"):
         book_live.lean_runner_config(site)
+
+
+def test_importing_the_runner_under_cpython_leaves_the_environment_alone():
+    """The runner sets matplotlib's backend only in the browser: in a CPython process (this test run) an
+    MPLBACKEND it set would reach every kernel started later (nbval's, nbclient's) and hide their figures."""
+    import os
+    assert os.environ.get("MPLBACKEND") != "agg" or "MPLBACKEND" in ORIGINAL_ENV

@@ -23,7 +23,8 @@ import os
 import sys
 import types
 
-os.environ.setdefault("MPLBACKEND", "agg")
+if sys.platform == "emscripten":   # in the browser's worker (no DOM): the plain raster backend; never set
+    os.environ.setdefault("MPLBACKEND", "agg")  # under CPython, where importing this would leak into child kernels
 
 #: The explorers started in this Python, by the page's key.
 EXPLORERS: dict = {}
