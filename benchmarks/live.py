@@ -25,6 +25,7 @@ import json
 import pathlib
 import statistics
 import sys
+import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -53,10 +54,11 @@ def serve(directory: pathlib.Path):
 
 
 @contextlib.contextmanager
-def offline_browser():
-    """Headless Chromium with its own profile, the network off at browser level and the HTTP
-    cache on (no request routing, which would switch the cache off: warm starts read from it)."""
-    with chromium_contexts(extra_args=NETWORK_OFF_ARGS) as (context,):
+def offline_browser(profile=None):
+    """Headless Chromium with its own profile (or ``profile``, a folder kept afterwards), the
+    network off at browser level and the HTTP cache on (no request routing, which would switch the
+    cache off: warm starts read from it)."""
+    with chromium_contexts(extra_args=NETWORK_OFF_ARGS, profiles=None if profile is None else [profile]) as (context,):
         yield OfflineBrowser(context, intercept=False)
 
 
@@ -125,21 +127,27 @@ def main(argv=None) -> int:
     results = {"size": site_size(args.html), "chapters": {}}
     with serve(args.html) as base:
         for chapter in args.chapters:
-            with offline_browser() as browser:          # a fresh profile: empty cache
-                cold = one_start(browser, base, chapter, args.moves)
-                warm = one_start(browser, base, chapter, args.moves)
-                read = None if args.no_prepared else one_start(browser, base, chapter, args.moves, prepared=True)
-                refused = list(browser.refused)
-            moves = cold["moves_ms"] + warm["moves_ms"] + (read["moves_ms"] if read else [])
+            with tempfile.TemporaryDirectory(prefix="chromium-profile-") as profile:
+                with offline_browser(profile) as browser:          # a fresh profile: empty cache
+                    cold = one_start(browser, base, chapter, args.moves)
+                    warm = one_start(browser, base, chapter, args.moves)
+                    read = None if args.no_prepared else one_start(browser, base, chapter, args.moves,
+                                                                   prepared=True)
+                    refused = list(browser.refused)
+                with offline_browser(profile) as browser:          # the same profile, a new browser
+                    visit = one_start(browser, base, chapter, args.moves)
+                    refused += list(browser.refused)
+            moves = cold["moves_ms"] + warm["moves_ms"] + (read["moves_ms"] if read else []) + visit["moves_ms"]
             results["chapters"][chapter] = {
                 "cold_s": cold["ready_s"], "warm_s": warm["ready_s"],
                 "warm_prepared_s": read["ready_s"] if read else None,
                 "background_s": read["background_s"] if read else None,
+                "new_visit_s": visit["ready_s"], "new_visit_timings": visit["timings"],
                 "warm_over_cold": warm["ready_s"] / cold["ready_s"],
                 "move_ms_median": statistics.median(moves) if moves else float("nan"),
                 "move_ms": moves, "cold_downloaded_MB": cold["downloaded_MB"],
                 "warm_downloaded_MB": warm["downloaded_MB"],
-                "errors": cold["errors"] + warm["errors"] + (read["errors"] if read else []),
+                "errors": cold["errors"] + warm["errors"] + (read["errors"] if read else []) + visit["errors"],
                 "refused": refused, "cold_timings": cold["timings"], "warm_timings": warm["timings"]}
     out = ROOT / "benchmarks" / "results" / "live.json"
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -147,18 +155,20 @@ def main(argv=None) -> int:
     s = results["size"]
     print(f"site {s['site_MB']:.1f} MB (live/ {s['live_MB']:.1f} MB, of which Pyodide and wheels {s['pyodide_MB']:.1f} MB)")
     print(f"{'chapter':28s} {'cold s':>7s} {'warm s':>7s} {'warm/cold':>9s} {'prepared s':>10s} "
-          f"{'(bg s)':>7s} {'move ms':>8s} {'cold MB':>8s} {'warm MB':>8s}  problems")
+          f"{'(bg s)':>7s} {'visit s':>7s} {'move ms':>8s} {'cold MB':>8s} {'warm MB':>8s}  problems")
     for chapter, r in results["chapters"].items():
         problems = r["errors"] + [f"refused {u}" for u in r["refused"]]
         read = (f"{r['warm_prepared_s']:10.2f} {r['background_s']:7.1f}" if r["warm_prepared_s"] is not None
                 else f"{'-':>10s} {'-':>7s}")
         print(f"{chapter:28s} {r['cold_s']:7.2f} {r['warm_s']:7.2f} {r['warm_over_cold']:9.2f} {read} "
-              f"{r['move_ms_median']:8.0f} {r['cold_downloaded_MB']:8.1f} {r['warm_downloaded_MB']:8.1f}  "
-              f"{'; '.join(problems) or '-'}")
-    print("where a start's time goes (the worker's clock, s since it started: Python booted, packages loaded, "
-          "explorer built):")
+              f"{r['new_visit_s']:7.2f} {r['move_ms_median']:8.0f} {r['cold_downloaded_MB']:8.1f} "
+              f"{r['warm_downloaded_MB']:8.1f}  {'; '.join(problems) or '-'}")
+    print("warm: the next page of the book (the previous one closed), clicked at once; visit: a new browser on the "
+          "same profile (files in the HTTP cache, no Python running)")
+    print("where a start's time goes (the worker's clock, s since the page connected: Python booted, packages "
+          "loaded, explorer built):")
     for chapter, r in results["chapters"].items():
-        for kind in ("cold", "warm"):
+        for kind in ("cold", "warm", "new_visit"):
             marks = ", ".join(f"{k} {v:.1f}" for k, v in r[f"{kind}_timings"])
             print(f"  {chapter:28s} {kind}: {marks}")
     print("prepared: a warm start clicked once the background start (begun when the explorer came within a "

@@ -121,10 +121,11 @@ NETWORK_OFF_ARGS = ["--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, E
 
 
 @contextlib.contextmanager
-def chromium_contexts(service_workers=("block",), *, extra_args=()):
+def chromium_contexts(service_workers=("block",), *, extra_args=(), profiles=None):
     """Headless Chromium contexts from one Playwright, one per entry of ``service_workers``
-    (``"block"`` or ``"allow"``), each with a fresh profile (skip/fail as :func:`unavailable`
-    says when Chromium or Playwright is missing)."""
+    (``"block"`` or ``"allow"``), each with a fresh profile, or with the given ``profiles``
+    (folders kept afterwards: a second browser on the same profile finds its HTTP cache); skip/fail
+    as :func:`unavailable` says when Chromium or Playwright is missing."""
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:  # pragma: no cover
@@ -132,7 +133,9 @@ def chromium_contexts(service_workers=("block",), *, extra_args=()):
     exe = chromium_path()
     if exe is None:
         unavailable("chromium not found (Debian: apt-get install chromium)")
-    profiles = [tempfile.mkdtemp(prefix="chromium-profile-") for _ in service_workers]
+    own = profiles is None
+    if own:
+        profiles = [tempfile.mkdtemp(prefix="chromium-profile-") for _ in service_workers]
     try:
         with sync_playwright() as pw:
             contexts = [pw.chromium.launch_persistent_context(
@@ -144,7 +147,7 @@ def chromium_contexts(service_workers=("block",), *, extra_args=()):
                 for context in contexts:
                     context.close()
     finally:
-        for profile in profiles:
+        for profile in profiles if own else ():
             shutil.rmtree(profile, ignore_errors=True)
 
 

@@ -202,6 +202,37 @@ def test_explorer_runs_live(browsers, site, chapter):
     assert not problems, f"{chapter}:\n  " + "\n  ".join(problems)
 
 
+def test_python_outlives_a_page(browsers, site):
+    """One Python for the book's pages (a SharedWorker with an extended lifetime): after a page with
+    a running explorer is closed, the next page's explorer starts in the Python already running (its
+    start has no "python" boot phase), and two pages open at once each drive their own explorer."""
+    browser = browsers["blocked"]
+    first, second = "02_6_euler_equations", "03_2_double_pendulum"
+    with browser.page(width=1300, height=1000) as (page, errors):
+        page.goto(f"{site}/book/{first}.html", wait_until="load")
+        start_explorer(page)
+        assert page.evaluate(STATE_JS)["state"] == "ready", error_outputs(page)
+    with browser.page(width=1300, height=1000) as (page, errors):
+        page.goto(f"{site}/book/{second}.html", wait_until="load")
+        start_explorer(page)
+        st = page.evaluate(STATE_JS)
+        assert st["state"] == "ready", error_outputs(page)
+        phases = [name for name, _ in st["timings"]]
+        assert "python already running" in phases and "python" not in phases, st["timings"]
+        with browser.page(width=1300, height=1000) as (other, other_errors):
+            other.goto(f"{site}/book/{first}.html", wait_until="load")
+            start_explorer(other)
+            assert other.evaluate(STATE_JS)["state"] == "ready", error_outputs(other)
+            for p in (page, other):          # each page's slider changes its own figure only
+                src, untouched = p.evaluate(IMAGE_JS), (other if p is page else page).evaluate(DIGEST_JS)
+                move_slider(p, "ArrowRight")
+                p.wait_for_function(CHANGED_JS, arg=src, timeout=FIGURE_CHANGE_MS, polling=100)
+                p.wait_for_function(IDLE_JS, timeout=FIGURE_CHANGE_MS, polling=100)
+                assert (other if p is page else page).evaluate(DIGEST_JS) == untouched
+                assert not error_outputs(p)
+            assert not page_errors(errors + other_errors, [])
+
+
 # --------------------------------------------------------------------------- the full JupyterLab
 NOTEBOOK_READY_JS = """(path) => {
   const nb = window.findTestNotebook && window.findTestNotebook(path);

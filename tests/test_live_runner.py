@@ -153,6 +153,32 @@ def test_start_failures():
     assert "x" not in runner.EXPLORERS
 
 
+def test_release_forgets_a_pages_explorers_and_closes_their_figures():
+    import matplotlib.pyplot as plt
+    pyplot_figure = EXPLORER.replace("fig = Figure(figsize=(3, 2))",
+                                     "import matplotlib.pyplot as plt; fig = plt.figure(figsize=(3, 2))")
+    out = runner.start("page-a:0", pyplot_figure)
+    assert out["ok"], out.get("error")
+    figure = runner.EXPLORERS["page-a:0"].figure
+    assert plt.fignum_exists(figure.number)
+    assert runner.release(["page-a:0", "no-such-key"]) == 1
+    assert "page-a:0" not in runner.EXPLORERS and not plt.fignum_exists(figure.number)
+    assert runner.release(["page-a:0"]) == 0
+
+
+def test_one_python_keeps_at_most_max_explorers(monkeypatch):
+    """Pages that never said goodbye lose their oldest explorers first (one Python serves every page)."""
+    monkeypatch.setattr(runner, "MAX_EXPLORERS", 2)
+    try:
+        for key in ("p:0", "p:1", "q:0"):
+            assert runner.start(key, EXPLORER)["ok"]
+        assert list(runner.EXPLORERS) == ["p:1", "q:0"]
+        assert runner.start("p:1", EXPLORER)["ok"]          # started again: now the newest
+        assert list(runner.EXPLORERS) == ["q:0", "p:1"]
+    finally:
+        runner.release(list(runner.EXPLORERS))
+
+
 # --------------------------------------------------------------------------- lean-runner.json
 def fake_site(tmp_path: pathlib.Path) -> pathlib.Path:
     names = {"numpy": [], "scipy": ["numpy", "openblas"], "openblas": [], "matplotlib": ["numpy", "pillow"],

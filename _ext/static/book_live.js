@@ -38,9 +38,14 @@
   }
 
   // ------------------------------------------------------------------ the lean explorer runner
-  // One Web Worker per page (book_live_worker.js: Pyodide, no JupyterLab, no IPython) runs the
-  // page's explorers; the page draws their controls as HTML inputs and shows the PNG it sends.
+  // One worker (book_live_worker.js: Pyodide, no JupyterLab, no IPython), shared by the book's
+  // pages, runs the page's explorers; the page draws their controls as HTML inputs and shows the
+  // PNG it sends.
   const WARM_KEY = "book-live-runner";   // localStorage: a previous start here (assets cached)
+  const SHARED_NAME = "book-live-python"; // the one Python of the book's pages (a SharedWorker)
+  // This page's explorers are "<page>:<index>" in the worker, which serves every page of the book.
+  const PAGE = Math.random().toString(36).slice(2, 10);
+  const key = (i) => PAGE + ":" + i;
   let runner = null;
 
   function absolute(path) { return new URL(path, window.location.href).href; }
@@ -66,12 +71,32 @@
     this.extra = [];
     this.stderr = [];
     this.lean = fetch(cfg.root + "static/pyodide/lean-runner.json").then((r) => r.json()).catch(() => null);
-    this.worker = new Worker(cfg.worker);
-    this.worker.onmessage = (event) => this.receive(event.data);
-    this.worker.onerror = (event) => this.fail("the Python worker could not start: " + (event.message || "error"));
-    this.worker.postMessage({type: "init", indexURL: absolute(cfg.root + "static/pyodide/"),
-                             runnerURL: absolute(cfg.runner),
-                             extra: (warm ? warm.extra : []).concat(packages || [])});
+    // One Python for every page of the book: a SharedWorker (its lifetime extended past this page
+    // where the browser allows, so that the next page finds Python running); a Worker of this
+    // page's own where SharedWorker is missing.
+    let worker = null;
+    if (typeof SharedWorker !== "undefined") {
+      try {
+        worker = new SharedWorker(cfg.worker, {name: SHARED_NAME, extendedLifetime: true});
+        this.port = worker.port;
+        this.shared = true;
+      } catch (e) { worker = null; }
+    }
+    if (!worker) {
+      worker = new Worker(cfg.worker);
+      this.port = worker;
+      this.shared = false;
+    }
+    worker.onerror = (event) => this.fail("the Python worker could not start: " + (event.message || "error"));
+    this.port.onmessage = (event) => this.receive(event.data);
+    this.port.postMessage({type: "init", indexURL: absolute(cfg.root + "static/pyodide/"),
+                           runnerURL: absolute(cfg.runner),
+                           extra: (warm ? warm.extra : []).concat(packages || [])});
+    // A page that is left for good gives its explorers back (a page kept in the back-forward
+    // cache keeps them: it may come back with its sliders).
+    window.addEventListener("pagehide", (event) => {
+      if (!event.persisted) this.port.postMessage({type: "release"});
+    });
   }
   Runner.prototype.receive = function (msg) {
     if (msg.type === "status") {
@@ -111,11 +136,11 @@
     if (this.failure) return Promise.resolve({type: "failed", id: id, error: this.failure});
     return new Promise((resolve) => {
       this.waiting[id] = {resolve: resolve};
-      this.worker.postMessage({type: "start", id: id, code: code, packages: packages || []});
+      this.port.postMessage({type: "start", id: id, code: code, packages: packages || []});
     });
   };
   Runner.prototype.set = function (id, name, value, seq) {
-    this.worker.postMessage({type: "set", id: id, name: name, value: value, seq: seq});
+    this.port.postMessage({type: "set", id: id, name: name, value: value, seq: seq});
   };
   function getRunner(packages) { if (!runner) runner = new Runner(packages); return runner; }
 
@@ -253,7 +278,7 @@
     const packages = (i) => (cfg.explorer_packages || [])[i] || [];
     const begin = (i, background) => {
       if (!starts[i]) {
-        starts[i] = getRunner(packages(i)).start(String(i), cfg.explorers[i], packages(i));
+        starts[i] = getRunner(packages(i)).start(key(i), cfg.explorers[i], packages(i));
         cells[i].dataset.bookLivePrepared = background ? "started" : "";
         if (background) starts[i].then((msg) => { cells[i].dataset.bookLivePrepared = msg.type; });
       }
@@ -299,7 +324,7 @@
             cell.dataset.bookLive = "failed";
             return;
           }
-          const view = new View(cell, String(i), msg, r);
+          const view = new View(cell, key(i), msg, r);
           if (output) {
             output.style.display = "none";
             output.insertAdjacentElement("afterend", view.root);

@@ -26,8 +26,12 @@ import types
 if sys.platform == "emscripten":   # in the browser's worker (no DOM): the plain raster backend; never set
     os.environ.setdefault("MPLBACKEND", "agg")  # under CPython, where importing this would leak into child kernels
 
-#: The explorers started in this Python, by the page's key.
+#: The explorers started in this Python, by the page's key (oldest first). One Python serves every
+#: page of the book open in the browser (a shared worker), so a page's keys carry a token of the page.
 EXPLORERS: dict = {}
+#: At most this many explorers are kept: a page that went away without saying so (:func:`release`)
+#: loses its oldest explorers first.
+MAX_EXPLORERS = 12
 
 
 def ipython_stub() -> bool:
@@ -161,8 +165,32 @@ def start(key: str, code: str) -> dict:
             return {"key": key, "ok": False, "error": "this cell makes no explorer", "missing": None}
     except BaseException as exc:  # noqa: BLE001 - every failure becomes a message in the page
         return {"key": key, "ok": False, "error": error_message(exc), "missing": missing_module(exc)}
+    EXPLORERS.pop(key, None)
     EXPLORERS[key] = explorer
+    while len(EXPLORERS) > MAX_EXPLORERS:
+        release([next(iter(EXPLORERS))])
     return {**state(key), "ok": True}
+
+
+def release(keys) -> int:
+    """Forget the explorers ``keys`` (a page that is closed or left); close their figures.
+
+    Returns how many were released; unknown keys are ignored.
+    """
+    n = 0
+    for key in list(keys):
+        explorer = EXPLORERS.pop(str(key), None)
+        if explorer is None:
+            continue
+        n += 1
+        figure = getattr(explorer, "figure", None)
+        if figure is not None:
+            try:
+                import matplotlib.pyplot as plt
+                plt.close(figure)
+            except Exception:  # noqa: BLE001 - a figure not known to pyplot needs no closing
+                pass
+    return n
 
 
 def set_value(key: str, name: str, value) -> dict:
