@@ -6,7 +6,7 @@ Loaded by ``_config.yml`` (``sphinx.local_extensions``) next to ``book_html``. I
    opens the chapter in JupyterLab running in the reader's browser (``live/lab/``). Every explorer
    section (a code cell that calls an ``explore_*(...)`` function) gets a "Run this explorer live"
    button; a click replaces the static default figure, in place, with the working explorer, run by
-   the lean explorer runner (``static/book_live_worker.js``: Pyodide in a Web Worker, no JupyterLab
+   the lean explorer runner (``static/book_live_worker.js``: Pyodide in a worker shared by the book's pages, no JupyterLab
    or IPython, the packages of :data:`LEAN_PACKAGES` and those the cell needs,
    :func:`explorer_packages`; ``lean-runner.json`` in the site's Pyodide folder,
    :func:`lean_runner_config`) with HTML controls drawn by ``static/book_live.js``. Readers who do
