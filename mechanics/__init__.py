@@ -187,7 +187,30 @@ __all__ = [
     "apsidal_angle",
     "measured_apsidal_angles",
     "orbital_elements",
+    "in_browser",
 ]
+
+def in_browser() -> bool:
+    """Whether this Python runs in the reader's browser (the live book: Pyodide, WebAssembly).
+
+    There the package has no numba and runs its plain-Python paths, a few times slower than a
+    desktop kernel; a chapter uses it to choose lighter settings for a heavy cell in the live book
+    (fewer steps, a shorter span), and says so beside the cell.
+
+    Returns
+    -------
+    bool
+        ``True`` under Pyodide (``sys.platform == "emscripten"``), ``False`` elsewhere.
+
+    Examples
+    --------
+    >>> from mechanics import in_browser
+    >>> n_steps = 10_000 if in_browser() else 100_000
+    >>> in_browser()
+    False
+    """
+    return _sys.platform == "emscripten"
+
 
 _SUBMODULES = ("action", "chaos", "constrained", "coordinates", "diagrams", "floquet", "hamiltonian", "hoop",
                "inertia", "integrate", "lagrangian", "listings", "measure", "noether", "orbits", "oscillations",
