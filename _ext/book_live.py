@@ -456,16 +456,21 @@ def lite_config() -> dict:
 
 @dataclasses.dataclass
 class BookRefs:
-    """What the live copies of the chapters need to print the book's cross-references.
+    """What the live copies of the chapters need to print the book's numbers and cross-references.
 
     jupyterlab-myst resolves what a notebook defines in its own markdown (its equations, its
-    sections); the rest is written into the live copies at build time (:func:`resolve_refs`):
+    exercises, its sections) and numbers them itself, 1, 2, ...; the book's numbers (9.1) are given
+    to it at build time (:func:`number_chapter`), and the rest is written into the live copies
+    (:func:`resolve_refs`):
 
     * ``figures``: label -> "Fig. 8.2" (the book's figures are code cells labelled through their
       metadata, which jupyterlab-myst does not see);
-    * ``equations``: label -> (docname, "(2.2)"), for ``{eq}`` references to another chapter;
+    * ``equations``: label -> (docname, "(2.2)"), for every labelled display equation: its number in
+      its own chapter's live copy, and the text of an ``{eq}`` reference from another chapter;
     * ``labels``: label -> (docname, "Exercise 14.1", "Theorem 8.1" or the section's title), for
       ``{ref}`` and ``{prf:ref}`` to another chapter (an exercise, a theorem, a correction box, a section);
+    * ``numbers``: label -> "14.1", the book's number of an exercise or a theorem (sphinx-exercise,
+      sphinx-proof), given to the directive in the live copy (its ``:enumerator:``);
     * ``titles``: docname -> title, and ``notebooks``: the docnames that are chapters in the live
       JupyterLab (a ``{doc}`` link to one of them opens it there; to another page, its title).
     """
@@ -475,29 +480,45 @@ class BookRefs:
     labels: dict[str, tuple[str, str]] = dataclasses.field(default_factory=dict)
     titles: dict[str, str] = dataclasses.field(default_factory=dict)
     notebooks: frozenset = frozenset()
+    numbers: dict[str, str] = dataclasses.field(default_factory=dict)
 
     @classmethod
     def from_sphinx(cls, app: Sphinx) -> "BookRefs":
-        env = app.env
-        fmt = app.config.numfig_format.get("figure", "Fig. %s")
-        figures, equations = {}, {}
-        for label, (docname, labelid) in env.get_domain("std").anonlabels.items():
-            number = env.toc_fignumbers.get(docname, {}).get("figure", {}).get(labelid)
-            if number:
-                figures[label] = fmt % ".".join(map(str, number))
-        for label, (docname, _) in env.get_domain("math").data["objects"].items():
-            number = env.toc_fignumbers.get(docname, {}).get("displaymath", {}).get(f"equation-{label}")
-            if number:
-                equations[label] = (docname, "(" + ".".join(map(str, number)) + ")")
-        labels = {}
-        for label, (docname, labelid, name) in env.get_domain("std").labels.items():
-            number = env.toc_fignumbers.get(docname, {}).get("exercise", {}).get(labelid)
-            labels[label] = (docname, f"Exercise {'.'.join(map(str, number))}" if number else name)
+        return cls.from_env(app.env)
+
+    @classmethod
+    def from_env(cls, env) -> "BookRefs":
+        """From a Sphinx build environment: the one of a running build, or one read back from a
+        finished build's ``_build/.doctrees/environment.pickle`` (the live site can then be rebuilt
+        without the book, :func:`build_site`)."""
+        fmt = env.config.numfig_format.get("figure", "Fig. %s")
+        std, math = env.domaindata["std"], env.domaindata["math"]
+
+        def number(docname, kind, labelid):
+            found = env.toc_fignumbers.get(docname, {}).get(kind, {}).get(labelid)
+            return ".".join(map(str, found)) if found else None
+
+        figures, equations, labels, numbers = {}, {}, {}, {}
+        for label, (docname, labelid) in std["anonlabels"].items():
+            if n := number(docname, "figure", labelid):
+                figures[label] = fmt % n
+        for label, (docname, _) in math["objects"].items():
+            # the target's id, as docutils makes it ("eq-omega-from-R" -> "equation-eq-omega-from-r")
+            if n := number(docname, "displaymath", nodes.make_id(f"equation-{label}")):
+                equations[label] = (docname, f"({n})")
+        for label, (docname, labelid, name) in std["labels"].items():
+            n = number(docname, "exercise", labelid)
+            labels[label] = (docname, f"Exercise {n}" if n else name)
+            if n:
+                numbers[label] = n
         for docname, kinds in env.toc_fignumbers.items():   # sphinx-proof's theorems ({prf:ref})
-            for labelid, number in kinds.get("theorem", {}).items():
-                labels.setdefault(labelid, (docname, f"Theorem {'.'.join(map(str, number))}"))
+            for labelid, found in kinds.get("theorem", {}).items():
+                n = ".".join(map(str, found))
+                labels.setdefault(labelid, (docname, f"Theorem {n}"))
+                numbers.setdefault(labelid, n)
         titles = {d: t.astext() for d, t in env.titles.items()}
-        return cls(figures, equations, labels, titles, frozenset(chapter_notebooks(app)))
+        notebooks = frozenset(d for d in env.found_docs if pathlib.Path(env.doc2path(d)).suffix == ".ipynb")
+        return cls(figures, equations, labels, titles, notebooks, numbers)
 
 
 #: ``{numref}`label```, ``{numref}`text with {number} <label>```; the same forms for ``{eq}``, ``{doc}``.
@@ -564,26 +585,186 @@ def resolve_refs(text: str, refs: BookRefs, docname: str, forward: frozenset = f
 
 
 def live_notebook(nb: dict, refs: BookRefs, docname: str) -> dict:
-    """The chapter as the in-browser JupyterLab gets it: the Pyodide kernel, the book's references."""
+    """The chapter as the in-browser JupyterLab gets it: the Pyodide kernel, the book's numbers
+    (:func:`number_chapter`) and references (:func:`resolve_refs`). Code cells are not touched."""
     nb.setdefault("metadata", {})["kernelspec"] = {"name": "python", "display_name": "Python (Pyodide)",
                                                   "language": "python"}
-    sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"]
-               for c in nb.get("cells", [])]
+    cells = nb.get("cells", [])
+    sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"] for c in cells]
     defined = [{(a or b).lower() for a, b in TARGET.findall(src)} if c.get("cell_type") == "markdown" else set()
-               for c, src in zip(nb.get("cells", []), sources)]
+               for c, src in zip(cells, sources)]
     later: set = set()
     forward_of = [frozenset()] * len(defined)
     for i in range(len(defined) - 1, -1, -1):     # the labels first defined after cell i
         forward_of[i] = frozenset(later - set().union(*defined[:i + 1]))
         later |= defined[i]
-    for i, cell in enumerate(nb.get("cells", [])):
-        if cell.get("cell_type") == "markdown":
-            cell["source"] = resolve_refs(sources[i], refs, docname, forward_of[i])
+    markdown = [i for i, c in enumerate(cells) if c.get("cell_type") == "markdown"]
+    numbered = number_chapter([sources[i] for i in markdown], refs, docname)
+    for i, text in zip(markdown, numbered):
+        cells[i]["source"] = resolve_refs(text, refs, docname, forward_of[i])
     return nb
 
 
 #: Targets a markdown cell defines: ``(label)=``, a directive's ``:name:`` or ``:label:``.
 TARGET = re.compile(r"^\(([^)\s]+)\)=\s*$|^:(?:name|label):\s*(\S+)\s*$", re.M)
+
+#: Display math, ``$$ ... $$``, and the label that may follow it: ``$$ ... $$ (eq-label)``.
+DISPLAY_MATH = re.compile(r"\$\$(.+?)\$\$(?:[ \t]*\(([^()\s]+)\))?", re.S)
+#: A code fence (backticks or tildes) and what follows it on its line.
+FENCE = re.compile(r"^[ \t]*(`{3,}|~{3,})(.*)$")
+#: Fenced blocks whose body is not MyST markdown (no math, no directive is looked for there).
+LITERAL_DIRECTIVES = ("{code", "{literalinclude", "{raw", "{eval-rst", "{mermaid", "{math")
+#: An exercise or sphinx-proof directive (backticks or colons) and its option lines.
+NUMBERED_DIRECTIVE = re.compile(r"^([ \t]*)(`{3,}|:{3,})\{(exercise|prf:[\w-]+)\}[^\n]*\n((?:[ \t]*:[\w-]+:[^\n]*\n)*)",
+                                re.M)
+#: Math jupyterlab-myst is not to number or tag again (an AMS environment of its own, a tag).
+OWN_NUMBERING = re.compile(r"\\begin\{equation|\\tag\b|\\notag\b|\\nonumber\b")
+
+
+def _outside_code(text: str, change) -> str:
+    """``change(text)`` applied to the MyST of ``text`` and not to its code: fenced code blocks
+    (```` ```python ````, ```` ```{code-cell} ````, ...) and inline code spans keep their text.
+
+    Directive fences (```` ```{exercise} ````) are followed to their closing fence, so that their
+    bodies are changed and a bare closing fence is not taken for the opening of a code block."""
+    kept: list[str] = []
+
+    def keep(part: str) -> str:
+        kept.append(part)
+        return f"\x00{len(kept) - 1}\x00"
+
+    out, stack, literal = [], [], []        # stack: the open fences, (character, length, literal?)
+    for line in text.splitlines(keepends=True):
+        m = FENCE.match(line)
+        if stack and stack[-1][2]:          # inside a code block: the line is kept as it is
+            literal.append(line)
+            if m and m.group(1)[0] == stack[-1][0] and len(m.group(1)) >= stack[-1][1] and not m.group(2).strip():
+                stack.pop()
+                out.append(keep("".join(literal)))
+                literal = []
+            continue
+        if m:
+            fence, info = m.group(1), m.group(2).strip()
+            if stack and not info and fence[0] == stack[-1][0] and len(fence) >= stack[-1][1]:
+                stack.pop()                 # the end of a directive
+            elif info.startswith("{") and not info.startswith(LITERAL_DIRECTIVES):
+                stack.append((fence[0], len(fence), False))
+            else:                           # code, or a directive whose body is not markdown
+                stack.append((fence[0], len(fence), True))
+                literal = [line]
+                continue
+        out.append(re.sub(r"(`+)[^`\n]+?\1(?!`)", lambda c: keep(c.group(0)), line))
+    if literal:                             # a code block left open: it runs to the end of the cell
+        out.append(keep("".join(literal)))
+    changed = change("".join(out))
+    return re.sub("\x00(\\d+)\x00", lambda m: kept[int(m.group(1))], changed)
+
+
+def equation_labels(text: str) -> list[str]:
+    """The labels of the display equations of markdown ``text`` (``$$ ... $$ (label)``), in order
+    (not those in code)."""
+    found: list[str] = []
+
+    def collect(t):
+        found.extend(m.group(2) for m in DISPLAY_MATH.finditer(t) if m.group(2))
+        return t
+
+    _outside_code(text, collect)
+    return found
+
+
+def unnumbered_math(text: str) -> str:
+    r"""``text`` with its display equations that have no label marked unnumbered for jupyterlab-myst.
+
+    The book (Sphinx, MyST-Parser) numbers only labelled display equations; jupyterlab-myst (mystmd)
+    numbers every one unless it is written as an AMS starred environment, which it removes again
+    (its math transform): ``$$ x $$`` becomes ``$$\begin{equation*} x \end{equation*}$$``, rendered
+    as before without a number, so that the labelled ones keep the book's numbers."""
+    def mark(m):
+        if m.group(2) or OWN_NUMBERING.search(m.group(1)):
+            return m.group(0)
+        return f"$$\\begin{{equation*}}{m.group(1)}\\end{{equation*}}$$"
+
+    return _outside_code(text, lambda t: DISPLAY_MATH.sub(mark, t))
+
+
+def numbered_directives(text: str, numbers: dict[str, str]) -> str:
+    """``text`` with the book's number given to each exercise and theorem of ``numbers`` (label ->
+    "9.1"): an ``:enumerator: 9.1`` option after the directive's options, which jupyterlab-myst
+    prints ("Exercise 9.1") instead of counting (an exercise's solution takes its title from it)."""
+    def add(m):
+        options = m.group(4)
+        label = re.search(r"^[ \t]*:label:[ \t]*(\S+)", options, re.M)
+        if label is None or re.search(r"^[ \t]*:(?:enumerator|number|nonumber|enumerated|numbered):", options, re.M):
+            return m.group(0)
+        number = numbers.get(label.group(1)) or numbers.get(label.group(1).lower())
+        if number is None:
+            return m.group(0)
+        return f"{m.group(0)}{m.group(1)}:enumerator: {number}\n"
+
+    return _outside_code(text, lambda t: NUMBERED_DIRECTIVE.sub(add, t))
+
+
+def equation_numbering(labels: list[str], refs: BookRefs, docname: str) -> tuple[str, int] | None:
+    """The ``(enumerator template, start)`` that makes jupyterlab-myst number the labelled display
+    equations ``labels`` of chapter ``docname`` (in their order) as the book does: ``("9.%s", 1)``
+    for (9.1), (9.2), ...; ``("%s", 1)`` in an appendix, where the book writes (1).
+    None if the chapter has no labelled equation.
+
+    Raises
+    ------
+    LiveBuildError
+        If an equation has no number of this chapter in the book, or if the book's numbers are not
+        consecutive in the notebook's order (jupyterlab-myst could not print them).
+    """
+    numbers = []
+    for label in labels:
+        target = refs.equations.get(label) or refs.equations.get(label.lower())
+        if target is None or target[0] != docname:
+            raise LiveBuildError(f"{docname}: equation {label!r} has no number of this chapter in the book")
+        numbers.append(target[1].strip("()"))
+    if not numbers:
+        return None
+    prefix, _, first = numbers[0].rpartition(".")
+    template = f"{prefix}.%s" if prefix else "%s"
+    start = int(first)
+    expected = [template % (start + k) for k in range(len(numbers))]
+    if numbers != expected:
+        raise LiveBuildError(f"{docname}: the book numbers its equations {numbers} in the notebook's order, "
+                             f"not consecutively ({expected}); jupyterlab-myst cannot print them")
+    return template, start
+
+
+def numbering_frontmatter(template: str, start: int) -> str:
+    """The MyST frontmatter (a YAML block that opens the first markdown cell) that gives
+    jupyterlab-myst the book's equation numbers: ``numbering.equation.enumerator`` and ``start``."""
+    return f"---\nnumbering:\n  equation:\n    enumerator: \"{template}\"\n    start: {start}\n---\n"
+
+
+def number_chapter(texts: list[str], refs: BookRefs, docname: str) -> list[str]:
+    """The markdown cells ``texts`` of chapter ``docname`` (in order) with the book's numbers for
+    jupyterlab-myst: its labelled display equations (9.1) -- and with them every ``{eq}`` reference
+    inside the chapter, which jupyterlab-myst prints and links -- through a frontmatter block that
+    opens the first cell (:func:`numbering_frontmatter`; the unlabelled equations are marked
+    unnumbered, :func:`unnumbered_math`); its exercises (with their solutions) and theorems through
+    their directives' ``:enumerator:`` (:func:`numbered_directives`).
+
+    A chapter whose equations cannot be given the book's numbers keeps jupyterlab-myst's own
+    (1), (2), ... (a warning says so)."""
+    out = [numbered_directives(unnumbered_math(t), refs.numbers) for t in texts]
+    labels = [label for t in texts for label in equation_labels(t)]
+    try:
+        numbering = equation_numbering(labels, refs, docname)
+    except LiveBuildError as exc:
+        logger.warning("book_live: %s", exc)
+        numbering = None
+    if numbering and out:
+        if out[0].startswith("---\n"):
+            logger.warning("book_live: %s opens with a frontmatter block; its equations keep "
+                           "jupyterlab-myst's numbers in the live book", docname)
+        else:
+            out[0] = numbering_frontmatter(*numbering) + out[0]
+    return out
 
 
 def build_lite(app: Sphinx, outdir: pathlib.Path) -> dict:
