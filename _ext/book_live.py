@@ -691,11 +691,16 @@ def unnumbered_math(text: str) -> str:
 def numbered_directives(text: str, numbers: dict[str, str]) -> str:
     """``text`` with the book's number given to each exercise and theorem of ``numbers`` (label ->
     "9.1"): an ``:enumerator: 9.1`` option after the directive's options, which jupyterlab-myst
-    prints ("Exercise 9.1") instead of counting (an exercise's solution takes its title from it)."""
+    prints ("Exercise 9.1") instead of counting (an exercise's solution takes its title from it).
+    A proof (``prf:proof``) is not numbered, as in the book ("Proof."): it gets ``:nonumber:``."""
     def add(m):
         options = m.group(4)
+        if re.search(r"^[ \t]*:(?:enumerator|number|nonumber|enumerated|numbered):", options, re.M):
+            return m.group(0)
+        if m.group(3) == "prf:proof":
+            return f"{m.group(0)}{m.group(1)}:nonumber:\n"
         label = re.search(r"^[ \t]*:label:[ \t]*(\S+)", options, re.M)
-        if label is None or re.search(r"^[ \t]*:(?:enumerator|number|nonumber|enumerated|numbered):", options, re.M):
+        if label is None:
             return m.group(0)
         number = numbers.get(label.group(1)) or numbers.get(label.group(1).lower())
         if number is None:
