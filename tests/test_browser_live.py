@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import os
 import pathlib
+import re
 import urllib.parse
 
 import pytest
@@ -220,9 +221,33 @@ FIRST_MARKDOWN_JS = """(path) => {
 }"""
 
 
+#: The first numbered equation of a page of the HTML book: its id and its number, "(9.1)".
+BOOK_EQUATION = re.compile(r'id="equation-([^"]+)">\s*<span class="eqno">(\([^<]*\))')
+
+#: A labelled equation as jupyterlab-myst renders it (the element with the label's id, its number a
+#: link to itself) and the first reference to it elsewhere in the chapter (an ``{eq}``): their texts.
+#: The cell is scrolled into view first (JupyterLab may not draw cells outside the window).
+EQUATION_JS = """([path, label]) => {
+  const nb = window.findTestNotebook(path);
+  const i = nb.content.widgets.findIndex(c => c.model.type === 'markdown' &&
+      c.model.sharedModel.getSource().toLowerCase().includes('(' + label + ')'));
+  if (i < 0) return {cell: -1};
+  nb.content.scrollToItem(i);
+  const eq = nb.node.querySelector(`.myst [id="${label}"]`);
+  if (!eq) return {cell: i};
+  const own = eq.querySelector(`a[href="#${label}"]`);
+  const ref = Array.from(nb.node.querySelectorAll(`.myst a[href="#${label}"]`)).find(a => !eq.contains(a));
+  return {cell: i, number: own ? own.textContent.trim() : eq.innerText, reference: ref ? ref.textContent.trim() : null};
+}"""
+
+
 def test_chapter_runs_in_jupyterlite(browsers, site):
-    """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run."""
+    """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run;
+    the chapter's equations carry the book's numbers there ((9.1), not jupyterlab-myst's own (1))."""
     path = f"book/{LAB_CHAPTER}.ipynb"
+    found = BOOK_EQUATION.search((BUILD / "book" / f"{LAB_CHAPTER}.html").read_text(encoding="utf-8"))
+    assert found, f"book/{LAB_CHAPTER}.html has no numbered equation"
+    label, number = found.groups()
     browser = browsers["with_sw"]
     refused_before = len(browser.refused)
     with browser.page(width=1400, height=1000) as (page, errors):
@@ -249,6 +274,8 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
             lab.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=500)
             state = lab.evaluate(RUN_STATE_JS, path)
             first_markdown = lab.evaluate(FIRST_MARKDOWN_JS, path)
+            lab.wait_for_function(f"(a) => !!({EQUATION_JS})(a).number", arg=[path, label], timeout=60_000, polling=500)
+            equation = lab.evaluate(EQUATION_JS, [path, label])
             lab.screenshot(path=str(screenshot_path(f"live_lab_{LAB_CHAPTER}")))
         finally:
             lab.close()
@@ -260,3 +287,6 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
     # MyST is rendered (jupyterlab-myst), as in the book: the objectives box, not its source
     assert "Learning objectives" in first_markdown, first_markdown[:400]
     assert ":class:" not in first_markdown and "```" not in first_markdown, first_markdown[:400]
+    # the book's numbers: the chapter's first labelled equation, and a reference to it, read (9.1)
+    assert equation["number"] == number, (label, number, equation)
+    assert equation["reference"] in (None, number), (label, number, equation)
