@@ -1,0 +1,215 @@
+"""Every chapter's "run all" in the live JupyterLab, measured in headless Chromium (not part of pytest).
+
+For each chapter (all of them, or those named on the command line), in a fresh browser profile
+(a first visit: nothing cached, no JupyterLab state from another chapter), the chapter is opened
+in the in-browser JupyterLab of the built site (``live/lab/``, the page the chapter's "Run this
+chapter live" link opens), and all its cells are run, as in ``tests/test_browser_live.py``
+(``test_chapter_runs_in_jupyterlite``). Recorded per chapter:
+
+* seconds from opening the page to the notebook's kernel being ready (connected and idle),
+* seconds for the run-all (from the command to the last cell done),
+* the cells that raised (and the first error), script errors and ``console.error`` messages,
+* responses with status 404 and requests to other hosts (refused: the network is off in the
+  browser itself and every request off 127.0.0.1 is aborted),
+* each code cell's time in the kernel (JupyterLab's ``execution`` timing metadata, switched on
+  for the run: ``shell.execute_reply`` minus ``iopub.execute_input``), so the heavy cells show,
+* the load average of the machine before and after (the pages and Python share its cores).
+
+    python benchmarks/live_chapters.py                             # every chapter, one at a time
+    python benchmarks/live_chapters.py 02_5 03_2_double A2         # chapters by (the start of) their name
+    python benchmarks/live_chapters.py --html /tmp/site/html --heavy 5
+
+Prints a table and writes ``benchmarks/results/live_chapters.json`` (git-ignored; with ``--out``
+elsewhere). Chapters are measured one after the other, never in parallel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import pathlib
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from browser_helpers import (FIND_NB, NETWORK_OFF_ARGS, RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser,  # noqa: E402
+                             chromium_contexts, is_local_url, serve)
+from test_browser_live import page_errors  # noqa: E402
+
+READY_MS = 300_000
+RUN_ALL_MS = 900_000
+
+#: The chapter's kernel is ready: connected, started and idle (the cells would otherwise queue).
+KERNEL_READY_JS = """(path) => {
+  const nb = window.findTestNotebook && window.findTestNotebook(path);
+  if (!nb || !nb.context.isReady || nb.content.widgets.length === 0) return false;
+  const kernel = nb.sessionContext.session && nb.sessionContext.session.kernel;
+  return !!kernel && kernel.connectionStatus === 'connected' && kernel.status === 'idle';
+}"""
+
+#: Switch JupyterLab's timing record on for this notebook (the cells' ``execution`` metadata).
+RECORD_TIMING_JS = """(path) => {
+  const nb = window.findTestNotebook(path);
+  nb.content.notebookConfig = {...nb.content.notebookConfig, recordTiming: true};
+  return nb.content.notebookConfig.recordTiming === true;
+}"""
+
+#: Per code cell: its index among the code cells, first source line and kernel time in seconds.
+CELL_TIMES_JS = """(path) => {
+  const nb = window.findTestNotebook(path);
+  return nb.content.widgets.filter(c => c.model.type === 'code').map((c, i) => {
+    const ex = c.model.getMetadata('execution') || {};
+    const start = Date.parse(ex['iopub.execute_input'] || ex['shell.execute_reply.started'] || '');
+    const end = Date.parse(ex['shell.execute_reply'] || '');
+    const source = c.model.sharedModel.getSource();
+    const line = source.split('\\n').find(l => l.trim() && !l.trim().startsWith('#')) || source.split('\\n')[0];
+    return {cell: i, line: line.slice(0, 70), seconds: isFinite(start) && isFinite(end) ? (end - start) / 1000 : null};
+  });
+}"""
+
+
+def chapters_of(html: pathlib.Path) -> list[str]:
+    """The chapters of the live site, in the book's order (``_toc.yml``), that are in its contents."""
+    import yaml
+
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text(encoding="utf-8"))
+    files = []
+
+    def walk(entries):
+        for entry in entries or []:
+            if "file" in entry:
+                files.append(entry["file"])
+            walk(entry.get("sections"))
+            walk(entry.get("chapters"))
+
+    files.append(toc["root"])
+    walk(toc.get("parts"))
+    walk(toc.get("chapters"))
+    contents = html / "live" / "files"
+    live = {p.relative_to(contents).with_suffix("").as_posix() for p in contents.rglob("*.ipynb")} \
+        if contents.exists() else set()
+    return [f for f in files if (ROOT / f).with_suffix(".ipynb").exists() and (not live or f in live)]
+
+
+def pick(all_chapters: list[str], names: list[str]) -> list[str]:
+    """The chapters named (by the start of their file name, e.g. ``02_5`` or ``A2``), in the book's order."""
+    if not names:
+        return all_chapters
+    out = []
+    for name in names:
+        found = [c for c in all_chapters if pathlib.PurePosixPath(c).name.startswith(name) or c == name]
+        if not found:
+            raise SystemExit(f"no chapter named {name!r} (chapters: {', '.join(all_chapters)})")
+        out += [c for c in found if c not in out]
+    return [c for c in all_chapters if c in out]
+
+
+def measure(base: str, chapter: str) -> dict:
+    """Open ``chapter`` in the live JupyterLab of the site at ``base`` in a fresh profile, run all."""
+    path = f"{chapter}.ipynb"
+    load_before = os.getloadavg()
+    result = {"chapter": chapter, "load_before": round(load_before[0], 2)}
+    with chromium_contexts(("allow",), extra_args=NETWORK_OFF_ARGS) as (context,):
+        browser = OfflineBrowser(context)
+        not_found, worker_errors, responses = [], [], [0]
+
+        def on_response(response):
+            responses[0] += 1
+            if response.status == 404:
+                not_found.append(response.url)
+
+        context.on("response", on_response)
+        with browser.page(width=1400, height=1000) as (page, errors):
+            console = []
+            page.on("console", lambda m: console.append(m.text))
+            page.on("worker", lambda w: w.on("console", lambda m: worker_errors.append(m.text)
+                                                 if m.type == "error" else None))
+            page.add_init_script(FIND_NB)
+            t0 = time.perf_counter()
+            page.goto(f"{base}/live/lab/index.html?path={path}", wait_until="load")
+            try:
+                page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)
+                result["ready_s"] = time.perf_counter() - t0
+                result["record_timing"] = page.evaluate(RECORD_TIMING_JS, path)
+                t1 = time.perf_counter()
+                page.evaluate(RUN_ALL_JS, path)
+                page.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=200)
+                result["run_all_s"] = time.perf_counter() - t1
+                state = page.evaluate(RUN_STATE_JS, path)
+                result.update(cells=state["cells"], pending=state["pending"], cell_errors=state["errors"])
+                result["cell_times"] = page.evaluate(CELL_TIMES_JS, path)
+            except Exception as exc:  # a timeout: record what happened, go on with the next chapter
+                result["failure"] = f"{type(exc).__name__}: {str(exc).splitlines()[0][:300]}"
+                try:
+                    state = page.evaluate(RUN_STATE_JS, path)
+                    result.update(cells=state.get("cells"), pending=state["pending"], cell_errors=state["errors"])
+                except Exception:
+                    pass
+            result["console_errors"] = page_errors(errors, console) + [f"worker console.error: {m}" for m in worker_errors]
+        result["not_found"], result["responses"] = not_found, responses[0]
+        result["refused"] = [u for u in browser.refused if not is_local_url(u)]
+    result["load_after"] = round(os.getloadavg()[0], 2)
+    return result
+
+
+def heavy(result: dict, n: int) -> list[dict]:
+    times = [c for c in result.get("cell_times", []) if c["seconds"] is not None]
+    return sorted(times, key=lambda c: -c["seconds"])[:n]
+
+
+def table(results: list[dict], n_heavy: int) -> str:
+    rows = ["| chapter | kernel ready | run all | code cells | cell errors | console errors | 404 | off-host | "
+            "load (before/after) | heaviest cells (code cell: kernel seconds) |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |"]
+    for r in results:
+        cells = "; ".join(f"{c['cell']}: {c['seconds']:.1f} s `{c['line'].strip()[:40]}`" for c in heavy(r, n_heavy))
+
+        def secs(key):
+            return f"{r[key]:.1f} s" if key in r else "-"
+
+        rows.append(f"| {pathlib.PurePosixPath(r['chapter']).name} | {secs('ready_s')} | "
+                    f"{secs('run_all_s') if 'failure' not in r else 'FAILED'} | {r.get('cells', '-')} | "
+                    f"{len(r.get('cell_errors', []))} | {len(r['console_errors'])} | {len(r['not_found'])} | "
+                    f"{len(r['refused'])} | {r['load_before']} / {r['load_after']} | {cells} |")
+    return "\n".join(rows)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("chapters", nargs="*", help="chapters by (the start of) their file name; default all")
+    parser.add_argument("--html", type=pathlib.Path, default=ROOT / "_build" / "html",
+                        help="the built HTML book with its live part (default _build/html)")
+    parser.add_argument("--heavy", type=int, default=3, help="how many of the heaviest cells to list")
+    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "benchmarks" / "results" / "live_chapters.json")
+    args = parser.parse_args(argv)
+    if not (args.html / "live" / "lab" / "index.html").exists():
+        raise SystemExit(f"{args.html} has no live book (live/lab/index.html): build the book first")
+    chapters = pick(chapters_of(args.html), args.chapters)
+    results = []
+    with serve(args.html) as base:
+        for chapter in chapters:
+            r = measure(base, chapter)
+            results.append(r)
+            print(f"{chapter}: ready {r.get('ready_s', float('nan')):.1f} s, run all "
+                  f"{r.get('run_all_s', float('nan')):.1f} s, {len(r.get('cell_errors', []))} cell errors, "
+                  f"{len(r['console_errors'])} console errors, {len(r['not_found'])} 404, "
+                  f"{len(r['refused'])} refused{', ' + r['failure'] if 'failure' in r else ''}", flush=True)
+    print()
+    print(table(results, args.heavy))
+    for r in results:
+        for what in ("cell_errors", "console_errors", "not_found", "refused"):
+            for item in r.get(what, [])[:5]:
+                print(f"  {pathlib.PurePosixPath(r['chapter']).name} {what}: {str(item)[:300]}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({"when": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                                    "html": str(args.html), "cpus": os.cpu_count(), "results": results}, indent=1))
+    print(f"\nwritten to {args.out}")
+    return 0 if all("failure" not in r and not r.get("cell_errors") for r in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
