@@ -25,7 +25,9 @@ Loaded by ``_config.yml`` (``sphinx.local_extensions``) next to ``book_html``. I
    ``import mechanics`` loads its dependencies from the site and nothing else).
 3. **The JupyterLite site**: ``jupyter lite build`` (jupyterlite-core and jupyterlite-pyodide-kernel,
    pinned in ``pyproject.toml``) writes ``live/`` into the HTML output, with the chapters as its
-   contents (their cross-references to figures and to other chapters written out, :class:`BookRefs`),
+   contents (with the book's numbers of their equations, exercises and theorems,
+   :func:`number_chapter`, and their cross-references to figures and to other chapters written out,
+   :class:`BookRefs`),
    the PyPI fallback of ``piplite`` switched off, and no JupyterLab extension other than the Pyodide
    kernel, the widget manager and the MyST renderer (pinned wheels, not whatever the build
    environment has).
@@ -535,7 +537,8 @@ def resolve_refs(text: str, refs: BookRefs, docname: str, forward: frozenset = f
 
     ``forward`` holds the labels of this chapter that are defined only further down the notebook:
     jupyterlab-myst renders the cells in order and does not find a target that comes later, so a
-    ``{ref}`` to one of them is written out too (as its printed name, e.g. "Correction to the report").
+    ``{ref}`` to one of them is written out too (as its printed name, e.g. "Correction to the report"),
+    and so is an ``{eq}`` (as its number in the book, "(14.4)").
     """
     here = posixpath.dirname(docname)
 
@@ -551,7 +554,7 @@ def resolve_refs(text: str, refs: BookRefs, docname: str, forward: frozenset = f
     def eqref(m):
         label = m.group(1).strip()
         target = refs.equations.get(label) or refs.equations.get(label.lower())
-        if target is None or target[0] == docname:
+        if target is None or (target[0] == docname and label.lower() not in forward):
             return m.group(0)
         return target[1]
 
@@ -591,8 +594,8 @@ def live_notebook(nb: dict, refs: BookRefs, docname: str) -> dict:
                                                   "language": "python"}
     cells = nb.get("cells", [])
     sources = ["".join(c["source"]) if isinstance(c["source"], list) else c["source"] for c in cells]
-    defined = [{(a or b).lower() for a, b in TARGET.findall(src)} if c.get("cell_type") == "markdown" else set()
-               for c, src in zip(cells, sources)]
+    defined = [{(a or b).lower() for a, b in TARGET.findall(src)} | {e.lower() for e in equation_labels(src)}
+               if c.get("cell_type") == "markdown" else set() for c, src in zip(cells, sources)]
     later: set = set()
     forward_of = [frozenset()] * len(defined)
     for i in range(len(defined) - 1, -1, -1):     # the labels first defined after cell i

@@ -190,10 +190,17 @@ def main(argv=None) -> int:
         raise SystemExit(f"{args.html} has no live book (live/lab/index.html): build the book first")
     chapters = pick(chapters_of(args.html), args.chapters)
     results = []
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+
+    def write():
+        args.out.write_text(json.dumps({"when": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                                        "html": str(args.html), "cpus": os.cpu_count(), "results": results}, indent=1))
+
     with serve(args.html) as base:
         for chapter in chapters:
             r = measure(base, chapter)
             results.append(r)
+            write()                       # after every chapter: a long run can be followed, or stopped
             print(f"{chapter}: ready {r.get('ready_s', float('nan')):.1f} s, run all "
                   f"{r.get('run_all_s', float('nan')):.1f} s, {len(r.get('cell_errors', []))} cell errors, "
                   f"{len(r['console_errors'])} console errors, {len(r['not_found'])} 404, "
@@ -204,9 +211,6 @@ def main(argv=None) -> int:
         for what in ("cell_errors", "console_errors", "not_found", "refused"):
             for item in r.get(what, [])[:5]:
                 print(f"  {pathlib.PurePosixPath(r['chapter']).name} {what}: {str(item)[:300]}")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"when": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-                                    "html": str(args.html), "cpus": os.cpu_count(), "results": results}, indent=1))
     print(f"\nwritten to {args.out}")
     return 0 if all("failure" not in r and not r.get("cell_errors") for r in results) else 1
 

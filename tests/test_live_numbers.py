@@ -163,3 +163,14 @@ def test_book_refs_from_a_pickled_environment():
     assert refs.labels["thm-r"] == (docname, "Theorem 8.1")
     assert refs.numbers == {"ex-r": "8.1", "thm-r": "8.1"}
     assert refs.notebooks == frozenset({docname}) and refs.titles == {docname: "Rigid body kinematics"}
+
+
+def test_a_reference_to_an_equation_further_down_is_written_out():
+    """jupyterlab-myst renders the cells in order: a reference to an equation of a later cell would
+    not be found (a console error, and no number); it is written out as the book prints it."""
+    nb = {"metadata": {}, "cells": [
+        {"cell_type": "markdown", "source": "- reduce the motion, equation {eq}`eq-b`"},
+        {"cell_type": "markdown", "source": "$$ a $$ (eq-a)\n\n$$ b $$ (eq-b)\n\nby {eq}`eq-b` and {eq}`eq-a`"}]}
+    cells = book_live.live_notebook(nb, REFS, HERE)["cells"]
+    assert cells[0]["source"].endswith("- reduce the motion, equation (9.2)")
+    assert cells[1]["source"].endswith("by {eq}`eq-b` and {eq}`eq-a`")       # defined in the cell: myst
