@@ -982,7 +982,7 @@ def explore_double_pendulum(theta1: float = 2.356194490192345, theta2: float = 1
         Gravitational acceleration, m/s^2; the initial value of its slider.
     t_max : float or None
         Simulated time, s. ``t_max=None`` (the default) is the platform's default of the simulated time span: 20 s
-        in a desktop kernel, 6 s in the reader's browser (the live book,
+        in a desktop kernel, 4 s in the reader's browser (the live book,
         ``mechanics.widgets.BROWSER_DEFAULTS``); a value given is used as is.
 
     Returns
@@ -1835,7 +1835,7 @@ DESKTOP_DEFAULTS = {
 #: kernel): a shorter time span, so that a slider move stays interactive. Only defaults change; a
 #: value the caller passes is used as given.
 BROWSER_DEFAULTS = {
-    "explore_double_pendulum": {"t_max": 6.0},
+    "explore_double_pendulum": {"t_max": 4.0},
     "explore_heavy_top": {"t_max": 1.0},
     "explore_free_rigid_body": {"t_max": 15.0},
     "explore_spherical_pendulum": {"t_max": 5.0},

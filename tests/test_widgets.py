@@ -276,12 +276,12 @@ def test_platform_default_resolves_none_by_platform(monkeypatch):
     assert widgets._platform_default("explore_foucault", "n_swings", None) == 12
     assert widgets._platform_default("explore_double_pendulum", "t_max", 3.5) == 3.5   # a given value wins
     monkeypatch.setattr(widgets, "_IN_BROWSER", True)
-    assert widgets._platform_default("explore_double_pendulum", "t_max", None) == 6.0
+    assert widgets._platform_default("explore_double_pendulum", "t_max", None) == 4.0
     assert widgets._platform_default("explore_foucault", "n_swings", None) == 8
     assert widgets._platform_default("explore_double_pendulum", "t_max", 3.5) == 3.5
 
 
-@pytest.mark.parametrize("browser, span", [(False, 20.0), (True, 6.0)])
+@pytest.mark.parametrize("browser, span", [(False, 20.0), (True, 4.0)])
 def test_explorer_simulates_the_platform_span(monkeypatch, browser, span):
     monkeypatch.setattr(widgets, "_IN_BROWSER", browser)
     explorer = widgets.explore_double_pendulum()
