@@ -117,7 +117,7 @@ def test_wheel_runs_without_numba_threads_or_subprocesses(installed):
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     assert pathlib.Path(result["file"]).is_relative_to(installed / "site"), result["file"]  # the wheel, not the repo
     assert not result["numba_loaded"]
-    assert result["t_max"] == 6.0                      # the lighter browser default, used by the explorer
+    assert result["t_max"] == 4.0                      # the lighter browser default, used by the explorer
     assert result["signature_default"] is None         # the signature says "the platform's default"
     assert result["n_updates"] == 2 and result["message"] == "" and result["changed"]
     assert result["png"] == "89504e470d0a1a0a"         # a PNG
