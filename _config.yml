@@ -33,6 +33,9 @@ bibtex_bibfiles:
   - book/references.bib
 
 html:
+  # The book's icon on every page (without one, browsers ask the server root for /favicon.ico:
+  # a 404 in every first visit's console); the live JupyterLab pages link it too (_ext/book_live.py).
+  favicon: _ext/static/favicon.svg
   use_multitoc_numbering: true
   home_page_in_navbar: true
   # Repository/edit/issue buttons need repository.url (see below); _ext/book_html.py turns the

@@ -818,11 +818,34 @@ def build_site(notebooks, outdir: pathlib.Path, refs: BookRefs | None = None) ->
                f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-widgets']}",
                f"--LiteBuildConfig.federated_extensions={wheels['jupyterlab-myst']}"]
         _run(cmd, cwd=tmp)
+    link_icon(target)
     lean = lean_runner_config(target / "static" / "pyodide")
     (target / "static" / "pyodide" / LEAN_FILE).write_text(json.dumps(lean, indent=1))
     size = sum(p.stat().st_size for p in target.rglob("*") if p.is_file())
     summary.update(seconds=time.perf_counter() - t0, site_bytes=size, lean_bytes=lean["download_bytes"])
     return summary
+
+
+#: The book's icon (also the book pages' ``html.favicon``), linked from the live JupyterLab pages.
+ICON = pathlib.Path(__file__).parent / "static" / "favicon.svg"
+ICON_LINK = '<link rel="icon" type="image/svg+xml" href="../favicon.svg" />'
+
+
+def link_icon(live: pathlib.Path) -> None:
+    """Give the JupyterLab and REPL pages of the live site the book's icon (``live/favicon.svg``).
+
+    JupyterLite's pages link no icon, so a browser asks the server's root for ``/favicon.ico``,
+    which the book does not have: a 404 in the console of every first visit.
+    """
+    shutil.copyfile(ICON, live / "favicon.svg")
+    for app in ("lab", "repl"):
+        page = live / app / "index.html"
+        html = page.read_text(encoding="utf-8")
+        anchor = '<link rel="manifest" href="../manifest.webmanifest" />'
+        if anchor not in html:
+            raise LiveBuildError(f"{page} has no manifest link to put the icon beside (JupyterLite changed?)")
+        if ICON_LINK not in html:
+            page.write_text(html.replace(anchor, anchor + "\n    " + ICON_LINK, 1), encoding="utf-8")
 
 
 def lean_runner_config(pyodide_dir: pathlib.Path) -> dict:

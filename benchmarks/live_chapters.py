@@ -38,7 +38,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from browser_helpers import (FIND_NB, NETWORK_OFF_ARGS, RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser,  # noqa: E402
                              chromium_contexts, is_local_url, serve)
-from test_browser_live import page_errors  # noqa: E402
+from test_browser_live import EQUATION_JS, page_errors  # noqa: E402
 
 READY_MS = 300_000
 RUN_ALL_MS = 900_000
@@ -108,8 +108,12 @@ def pick(all_chapters: list[str], names: list[str]) -> list[str]:
     return [c for c in all_chapters if c in out]
 
 
-def measure(base: str, chapter: str) -> dict:
-    """Open ``chapter`` in the live JupyterLab of the site at ``base`` in a fresh profile, run all."""
+def measure(base: str, chapter: str, equation: str | None = None) -> dict:
+    """Open ``chapter`` in the live JupyterLab of the site at ``base`` in a fresh profile, run all.
+
+    With ``equation`` (a label of a numbered equation of the chapter), the number that equation
+    carries there after the run, and that of the first reference to it, are recorded too
+    (``equation``: ``{"number": "(9.1)", "reference": ...}``)."""
     path = f"{chapter}.ipynb"
     load_before = os.getloadavg()
     result = {"chapter": chapter, "load_before": round(load_before[0], 2)}
@@ -142,6 +146,13 @@ def measure(base: str, chapter: str) -> dict:
                 state = page.evaluate(RUN_STATE_JS, path)
                 result.update(cells=state["cells"], pending=state["pending"], cell_errors=state["errors"])
                 result["cell_times"] = page.evaluate(CELL_TIMES_JS, path)
+                if equation:
+                    try:
+                        page.wait_for_function(f"(a) => !!({EQUATION_JS})(a).number", arg=[path, equation],
+                                               timeout=60_000, polling=500)
+                    except Exception:
+                        pass                  # recorded as found (or not) just below
+                    result["equation"] = page.evaluate(EQUATION_JS, [path, equation])
             except Exception as exc:  # a timeout: record what happened, go on with the next chapter
                 result["failure"] = f"{type(exc).__name__}: {str(exc).splitlines()[0][:300]}"
                 try:

@@ -1,19 +1,25 @@
-"""Every chapter runs live: "run all" in the in-browser JupyterLab (JupyterLite, Pyodide), one
-chapter after the other, each in a fresh browser profile (the page its "Run this chapter live" link
+"""Chapters run live: "run all" in the in-browser JupyterLab (JupyterLite, Pyodide), one chapter
+after the other, each in a fresh browser profile (the page its "Run this chapter live" link
 opens), with no cell error, no script or ``console.error`` message (of the page or of its kernel's
-worker), no response with status 404 and no request off 127.0.0.1.
+worker), no response with status 404, no request off 127.0.0.1, and the chapter's first labelled
+equation (and a reference to it) carrying the book's number, (9.1), as in the HTML book.
 
-This is the long browser test (on a 2-core machine every chapter together takes about half an
-hour of both cores: about 25 s to start each chapter's kernel, then its cells, run by Python in
-WebAssembly without numba). It is opt-in, so that ``.ci/run`` stays within its time budget:
+Which chapters (``BOOK_LIVE_CHAPTERS``):
 
-    BOOK_LIVE_CHAPTERS=all pytest -m browser tests/test_browser_live_chapters.py -p no:xdist
-    BOOK_LIVE_CHAPTERS=02_5,A2 pytest -m browser tests/test_browser_live_chapters.py
+* unset or ``browser``: the chapters with code that runs only in the browser, those whose cells
+  call ``mechanics.in_browser()`` for lighter settings there. Their live-book branch runs nowhere
+  else, so ``.ci/run`` runs them live every time (about 4 minutes of one core on a 2-core machine:
+  about 13 s to start each chapter's kernel, then its cells, run by Python in WebAssembly);
+* ``all``: every chapter (about 20 minutes of one core: beyond ``.ci/run``'s time budget, so it is
+  run by hand, ``BOOK_LIVE_CHAPTERS=all pytest -m browser tests/test_browser_live_chapters.py``,
+  and by ``benchmarks/live_chapters.py``);
+* a comma list, ``02_5,A2``: those chapters (by the start of their file name);
+* ``none``: no chapter.
 
-(chapters by the start of their file name). Without the variable every case is skipped, with that
-reason; ``tests/test_browser_live.py`` runs one chapter live in every run. The times of each chapter
-(kernel ready, run all, its heaviest cells) are written to ``test-artifacts/live_chapters.json``;
-speed is measured there and in ``benchmarks/live_chapters.py``, never asserted.
+``tests/test_browser_live.py`` also runs one chapter live in every run, opened from its page's
+link. The times of each chapter (kernel ready, run all, its heaviest cells) are written to
+``test-artifacts/live_chapters.json``; speed is measured there and in
+``benchmarks/live_chapters.py``, never asserted.
 """
 
 from __future__ import annotations
@@ -23,14 +29,14 @@ import os
 import pathlib
 import sys
 
+import nbformat
 import pytest
 
 from browser_helpers import ROOT, serve, unavailable
+from test_browser_live import BOOK_EQUATION
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from live_chapters import chapters_of, measure, pick  # noqa: E402
-
-pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 BUILD = pathlib.Path(os.environ.get("BOOK_HTML", ROOT / "_build" / "html"))
 SELECTED = os.environ.get("BOOK_LIVE_CHAPTERS", "").strip()
@@ -42,34 +48,60 @@ def _all_chapters() -> list[str]:
     return chapters_of(pathlib.Path("/nonexistent"))
 
 
-def _selected() -> list[str]:
+def browser_only(chapter: str) -> bool:
+    """True when a code cell of the chapter calls ``in_browser()`` (it runs differently live)."""
+    nb = nbformat.read(ROOT / f"{chapter}.ipynb", as_version=4)
+    return any("in_browser()" in c.source for c in nb.cells if c.cell_type == "code")
+
+
+def selected(value: str = SELECTED) -> list[str]:
     chapters = _all_chapters()
-    if SELECTED.lower() in ("", "all"):
+    if value.lower() in ("", "browser"):
+        return [c for c in chapters if browser_only(c)]
+    if value.lower() == "all":
         return chapters
-    return pick(chapters, [s.strip() for s in SELECTED.split(",") if s.strip()])
+    if value.lower() == "none":
+        return []
+    return pick(chapters, [s.strip() for s in value.split(",") if s.strip()])
+
+
+def test_the_default_selection_is_the_chapters_with_browser_only_code():
+    chosen = selected("")
+    assert chosen and set(chosen) < set(_all_chapters())
+    assert "book/A2_long_time_integration" in chosen        # its long runs are shorter in the browser
+    assert "book/02_5_inertia_tensor" not in chosen
+    assert selected("all") == _all_chapters() and selected("none") == []
+    assert selected("A2,02_5") == ["book/02_5_inertia_tensor", "book/A2_long_time_integration"]
 
 
 @pytest.fixture(scope="module")
 def site():
-    if not SELECTED:
-        pytest.skip("every chapter live is opt-in: set BOOK_LIVE_CHAPTERS=all (or a comma list of chapters)")
     if not (BUILD / "live" / "lab" / "index.html").exists():
         unavailable(f"{BUILD}/live holds no live book (built with BOOK_LIVE=0, or not built)")
     with serve(BUILD) as base:
         yield base
 
 
-@pytest.mark.parametrize("chapter", _selected())
+@pytest.mark.browser
+@pytest.mark.slow
+@pytest.mark.parametrize("chapter", selected() or [pytest.param(None, marks=pytest.mark.skip(
+    reason="BOOK_LIVE_CHAPTERS=none"))])
 def test_chapter_runs_live(site, chapter):
-    result = measure(site, chapter)
+    html = BUILD / f"{chapter}.html"
+    found = BOOK_EQUATION.search(html.read_text(encoding="utf-8")) if html.exists() else None
+    label, number = found.groups() if found else (None, None)
+    result = measure(site, chapter, equation=label)
     ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
     done = json.loads(ARTIFACT.read_text()) if ARTIFACT.exists() else {}
     done[chapter] = {k: result.get(k) for k in ("ready_s", "run_all_s", "load_before", "load_after", "cells",
-                                                "failure", "cell_errors", "console_errors", "not_found")}
+                                                "failure", "cell_errors", "console_errors", "not_found",
+                                                "equation")}
     done[chapter]["heaviest"] = sorted((c for c in result.get("cell_times") or [] if c.get("seconds")),
                                        key=lambda c: -c["seconds"])[:3]
     ARTIFACT.write_text(json.dumps(done, indent=1))
     problems = []
+    if not html.exists():
+        problems.append(f"{html} was not built")
     if result.get("failure"):
         problems.append(f"did not finish: {result['failure']}")
     problems += [f"cell error: {e}" for e in result.get("cell_errors") or []]
@@ -78,4 +110,8 @@ def test_chapter_runs_live(site, chapter):
     problems += [f"console: {e}" for e in result.get("console_errors") or []]
     problems += [f"404: {u}" for u in result.get("not_found") or []]
     problems += [f"request off 127.0.0.1: {u}" for u in result.get("refused") or []]
+    if label and not result.get("failure"):
+        equation = result.get("equation") or {}
+        if equation.get("number") != number or equation.get("reference") not in (None, number):
+            problems.append(f"equation {label} is {number} in the book but reads {equation} live")
     assert not problems, f"{chapter} live:\n  " + "\n  ".join(problems)

@@ -221,6 +221,26 @@ def test_lean_runner_config_needs_the_packages(tmp_path):
         book_live.lean_runner_config(site)
 
 
+def test_live_pages_link_the_books_icon(tmp_path):
+    # JupyterLite's pages link no icon: the browser would ask /favicon.ico (a 404 in the console)
+    page = ('<head>\n    <link rel="manifest" href="../manifest.webmanifest" />\n'
+            '    <script>boot()</script>\n</head>')
+    for app in ("lab", "repl"):
+        (tmp_path / app).mkdir()
+        (tmp_path / app / "index.html").write_text(page)
+    book_live.link_icon(tmp_path)
+    book_live.link_icon(tmp_path)                      # twice: still one link
+    assert (tmp_path / "favicon.svg").read_bytes() == book_live.ICON.read_bytes()
+    assert book_live.ICON.stat().st_size < 2000          # a small drawing, not an embedded image
+    for app in ("lab", "repl"):
+        html = (tmp_path / app / "index.html").read_text()
+        assert html.count('rel="icon"') == 1 and 'href="../favicon.svg"' in html
+        assert html.index('rel="icon"') < html.index("<script>")
+    (tmp_path / "lab" / "index.html").write_text("<head></head>")
+    with pytest.raises(book_live.LiveBuildError, match="manifest"):
+        book_live.link_icon(tmp_path)
+
+
 def test_importing_the_runner_under_cpython_leaves_the_environment_alone():
     """The runner sets matplotlib's backend only in the browser: in a CPython process (this test run) an
     MPLBACKEND it set would reach every kernel started later (nbval's, nbclient's) and hide their figures."""
