@@ -8,8 +8,8 @@ Which chapters (``BOOK_LIVE_CHAPTERS``):
 
 * unset or ``browser``: the chapters with code that runs only in the browser, those whose cells
   call ``mechanics.in_browser()`` for lighter settings there. Their live-book branch runs nowhere
-  else, so ``.ci/run`` runs them live every time (about 4 minutes of one core on a 2-core machine:
-  about 13 s to start each chapter's kernel, then its cells, run by Python in WebAssembly);
+  else, so ``.ci/run`` runs them live every time (about 5 minutes of one core on a 2-core machine:
+  about 15 s to start each chapter's kernel, then its cells, run by Python in WebAssembly);
 * ``all``: every chapter (about 20 minutes of one core: beyond ``.ci/run``'s time budget, so it is
   run by hand, ``BOOK_LIVE_CHAPTERS=all pytest -m browser tests/test_browser_live_chapters.py``,
   and by ``benchmarks/live_chapters.py``);
