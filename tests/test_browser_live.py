@@ -255,6 +255,12 @@ FIRST_MARKDOWN_JS = """(path) => {
 #: The first numbered equation of a page of the HTML book: its id and its number, "(9.1)".
 BOOK_EQUATION = re.compile(r'id="equation-([^"]+)">\s*<span class="eqno">(\([^<]*\))')
 
+
+def book_equation(html: pathlib.Path) -> tuple[str, str] | None:
+    """The label and number, ("eq-x", "(9.1)"), of the first numbered equation of a built page."""
+    found = BOOK_EQUATION.search(html.read_text(encoding="utf-8")) if html.exists() else None
+    return found.groups() if found else None
+
 #: A labelled equation as jupyterlab-myst renders it (the element with the label's id, its number a
 #: link to itself) and the first reference to it elsewhere in the chapter (an ``{eq}``): their texts.
 #: The cell is scrolled into view first (JupyterLab may not draw cells outside the window).
@@ -276,9 +282,9 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
     """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run;
     the chapter's equations carry the book's numbers there ((9.1), not jupyterlab-myst's own (1))."""
     path = f"book/{LAB_CHAPTER}.ipynb"
-    found = BOOK_EQUATION.search((BUILD / "book" / f"{LAB_CHAPTER}.html").read_text(encoding="utf-8"))
+    found = book_equation(BUILD / "book" / f"{LAB_CHAPTER}.html")
     assert found, f"book/{LAB_CHAPTER}.html has no numbered equation"
-    label, number = found.groups()
+    label, number = found
     browser = browsers["with_sw"]
     refused_before = len(browser.refused)
     with browser.page(width=1400, height=1000) as (page, errors):

@@ -33,7 +33,7 @@ import nbformat
 import pytest
 
 from browser_helpers import ROOT, serve, unavailable
-from test_browser_live import BOOK_EQUATION
+from test_browser_live import book_equation
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from live_chapters import chapters_of, measure, pick  # noqa: E402
@@ -88,8 +88,7 @@ def site():
     reason="BOOK_LIVE_CHAPTERS=none"))])
 def test_chapter_runs_live(site, chapter):
     html = BUILD / f"{chapter}.html"
-    found = BOOK_EQUATION.search(html.read_text(encoding="utf-8")) if html.exists() else None
-    label, number = found.groups() if found else (None, None)
+    label, number = book_equation(html) or (None, None)
     result = measure(site, chapter, equation=label)
     ARTIFACT.parent.mkdir(parents=True, exist_ok=True)
     done = json.loads(ARTIFACT.read_text()) if ARTIFACT.exists() else {}

@@ -149,10 +149,15 @@ def test_collection_replaces_nbval_items_without_duplicating_them(project):
     assert items == [f"book/tiny.ipynb::Cell {n}" for n in range(N_CELLS)]
 
 
-def test_checked_cell_whose_cached_output_differs_fails(project):
+def cache_with_outputs(project, code_cell: int, outputs: list) -> None:
+    """Cache an executed copy of the project's notebook whose code cell ``code_cell`` has ``outputs``."""
     run = executed_notebook(project.nb)
-    [c for c in run.cells if c.cell_type == "code"][1].outputs = [stdout("43\n")]
+    [c for c in run.cells if c.cell_type == "code"][code_cell].outputs = outputs
     project.cache(run)
+
+
+def test_checked_cell_whose_cached_output_differs_fails(project):
+    cache_with_outputs(project, 1, [stdout("43\n")])
     result = project.run(*NO_KERNEL)
     result.assert_outcomes(passed=N_CELLS - 2, skipped=1, failed=1)
     out = result.stdout.str()
@@ -162,17 +167,12 @@ def test_checked_cell_whose_cached_output_differs_fails(project):
 
 
 def test_unchecked_output_differences_pass_in_lax_mode(project):
-    run = executed_notebook(project.nb)
-    [c for c in run.cells if c.cell_type == "code"][2].outputs = [stdout("something else\n")]
-    project.cache(run)
+    cache_with_outputs(project, 2, [stdout("something else\n")])
     project.run(*NO_KERNEL).assert_outcomes(passed=N_CELLS - 1, skipped=1)
 
 
 def test_cached_error_output_fails_the_cell(project):
-    run = executed_notebook(project.nb)
-    [c for c in run.cells if c.cell_type == "code"][2].outputs = [
-        stdout("unchecked 43\n"), error("NameError", "name 'z' is not defined")]
-    project.cache(run)
+    cache_with_outputs(project, 2, [stdout("unchecked 43\n"), error("NameError", "name 'z' is not defined")])
     result = project.run(*NO_KERNEL)
     result.assert_outcomes(passed=N_CELLS - 2, skipped=1, failed=1)
     out = result.stdout.str()
@@ -183,9 +183,7 @@ def test_cached_error_output_fails_the_cell(project):
 
 def test_raises_exception_cell_without_error_in_record_is_compared_like_nbval(project):
     # nbval does not fail a raises-exception cell that raised nothing (it only compares outputs)
-    run = executed_notebook(project.nb)
-    [c for c in run.cells if c.cell_type == "code"][5].outputs = []
-    project.cache(run)
+    cache_with_outputs(project, 5, [])
     project.run(*NO_KERNEL).assert_outcomes(passed=N_CELLS - 1, skipped=1)
 
 
@@ -254,9 +252,7 @@ def test_cache_location_override(project, monkeypatch):
 
 
 def test_replay_switched_off_executes_for_real(project, monkeypatch):
-    run = executed_notebook(project.nb)
-    [c for c in run.cells if c.cell_type == "code"][1].outputs = [stdout("43\n")]  # would fail
-    project.cache(run)
+    cache_with_outputs(project, 1, [stdout("43\n")])  # would fail
     monkeypatch.setenv("NBVAL_REPLAY", "0")
     result = project.run("--nbval-current-env")     # a real kernel runs the notebook
     result.assert_outcomes(passed=N_CELLS - 1, skipped=1)
