@@ -18,6 +18,11 @@ chapter live" link opens), and all its cells are run, as in ``tests/test_browser
     python benchmarks/live_chapters.py                             # every chapter, one at a time
     python benchmarks/live_chapters.py 02_5 03_2_double A2         # chapters by (the start of) their name
     python benchmarks/live_chapters.py --html /tmp/site/html --heavy 5
+    python benchmarks/live_chapters.py --one-page                  # as the tests: one page, one kernel
+
+With ``--one-page`` the chapters run as ``tests/test_browser_live_chapters.py`` runs them, one after
+the other in one page and one kernel (:func:`measure_in_one_page`): "kernel ready" is then the
+handover from the previous chapter, and no chapter pays for the imports of an earlier one.
 
 Prints a table and writes ``benchmarks/results/live_chapters.json`` (git-ignored; with ``--out``
 elsewhere). Chapters are measured one after the other, never in parallel.
@@ -108,6 +113,114 @@ def pick(all_chapters: list[str], names: list[str]) -> list[str]:
     return [c for c in all_chapters if c in out]
 
 
+#: Hand the kernel of the notebook ``a`` (run, and now closed) over to the chapter ``b``, and open it:
+#: the kernel's session is renamed to ``b``, so that ``b``'s notebook connects to the running kernel
+#: (JupyterLab looks for a session by path) instead of starting one. Returns the kernel's id.
+HANDOVER_JS = """async ([a, b]) => {
+  const app = window.jupyterapp;
+  const nb = window.findTestNotebook(a);
+  const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
+  if (!kernel) return null;
+  await new Promise(r => {              // its rendering settled (no change to its page for 0.5 s):
+    let last = Date.now();              // closed mid-render, jupyterlab-myst logs "Failed to render"
+    const seen = new MutationObserver(() => { last = Date.now(); });
+    seen.observe(nb.node, {subtree: true, childList: true, attributes: true, characterData: true});
+    const t0 = Date.now();
+    const wait = () => (Date.now() - last > 500 || Date.now() - t0 > 10000) ? (seen.disconnect(), r()) : setTimeout(wait, 100);
+    wait();
+  });
+  nb.context.model.dirty = false;       // closed without the "save your work?" dialog
+  nb.close();                           // its session, and the kernel, keep running
+  await new Promise(r => { const wait = () => nb.isDisposed ? r() : setTimeout(wait, 50); wait(); });
+  const sessions = app.serviceManager.sessions;
+  await sessions.refreshRunning();
+  const model = Array.from(sessions.running()).find(m => m.path === a);
+  if (!model) return null;
+  const session = sessions.connectTo({model});
+  await session.setPath(b);
+  await session.setName(b);
+  session.dispose();
+  await app.commands.execute('docmanager:open', {path: b});
+  return kernel.id;
+}"""
+
+#: Empty the handed-over kernel's namespace (IPython's ``%reset -f``) and close its figures: the next
+#: chapter starts with none of the previous one's names (only modules already imported stay). What is left
+#: is what a fresh kernel holds (IPython's names, and ``open``, which the Pyodide kernel provides).
+RESET_JS = """async (path) => {
+  const kernel = window.findTestNotebook(path).sessionContext.session.kernel;
+  const code = "get_ipython().run_line_magic('reset', '-f')\\n" +
+               "import matplotlib.pyplot as _plt; _plt.close('all'); del _plt\\n" +
+               "_left = [n for n in get_ipython().user_ns if not n.startswith('_') and n not in ('In', 'Out', 'exit', 'quit', 'get_ipython', 'open')]\\n" +
+               "assert not _left, _left";
+  const reply = await kernel.requestExecute({code, silent: true, store_history: false}).done;
+  return reply.content.status === 'ok' ? kernel.id : `reset failed: ${reply.content.ename}: ${reply.content.evalue}`;
+}"""
+
+#: The id of the kernel a chapter's notebook is connected to.
+KERNEL_ID_JS = """(path) => {
+  const nb = window.findTestNotebook(path);
+  return nb && nb.sessionContext.session && nb.sessionContext.session.kernel ? nb.sessionContext.session.kernel.id : null;
+}"""
+
+
+def _run_open_chapter(page, path: str, result: dict, equation: str | None, t0: float) -> None:
+    """Wait for the kernel of the open notebook ``path``, run all its cells, record into ``result``."""
+    page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)
+    result["ready_s"] = time.perf_counter() - t0
+    result["record_timing"] = page.evaluate(RECORD_TIMING_JS, path)
+    t1 = time.perf_counter()
+    page.evaluate(RUN_ALL_JS, path)
+    page.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=200)
+    result["run_all_s"] = time.perf_counter() - t1
+    state = page.evaluate(RUN_STATE_JS, path)
+    result.update(cells=state["cells"], pending=state["pending"], cell_errors=state["errors"])
+    result["cell_times"] = page.evaluate(CELL_TIMES_JS, path)
+    if equation:
+        try:
+            page.wait_for_function(f"(a) => !!({EQUATION_JS})(a).number", arg=[path, equation],
+                                   timeout=60_000, polling=500)
+        except Exception:
+            pass                  # recorded as found (or not) just below
+        result["equation"] = page.evaluate(EQUATION_JS, [path, equation])
+
+
+def _record_failure(page, path: str, result: dict, exc: Exception) -> None:
+    result["failure"] = f"{type(exc).__name__}: {str(exc).splitlines()[0][:300]}"
+    try:
+        state = page.evaluate(RUN_STATE_JS, path)
+        result.update(cells=state.get("cells"), pending=state["pending"], cell_errors=state["errors"])
+    except Exception:
+        pass
+
+
+class _Recorder:
+    """What a page (and its kernel's worker) reports: console errors, 404 responses, requests."""
+
+    def __init__(self, context, page):
+        self.not_found, self.worker_errors, self.console, self.responses = [], [], [], 0
+        context.on("response", self._on_response)
+        page.on("console", lambda m: self.console.append(m.text))
+        page.on("worker", lambda w: w.on("console", lambda m: self.worker_errors.append(m.text)
+                                             if m.type == "error" else None))
+
+    def _on_response(self, response):
+        self.responses += 1
+        if response.status == 404:
+            self.not_found.append(response.url)
+
+    def mark(self, errors: list, refused: list) -> tuple:
+        return (len(errors), len(self.console), len(self.worker_errors), len(self.not_found), self.responses,
+                len(refused))
+
+    def since(self, mark: tuple, errors: list, refused: list) -> dict:
+        e, c, w, n, r, f = mark
+        return {"console_errors": page_errors(errors[e:], self.console[c:])
+                + [f"worker console.error: {m}" for m in self.worker_errors[w:]],
+                "not_found": self.not_found[n:], "responses": self.responses - r,
+                "refused": [u for u in refused[f:] if not is_local_url(u)]}
+
+
 def measure(base: str, chapter: str, equation: str | None = None) -> dict:
     """Open ``chapter`` in the live JupyterLab of the site at ``base`` in a fresh profile, run all.
 
@@ -115,56 +228,74 @@ def measure(base: str, chapter: str, equation: str | None = None) -> dict:
     carries there after the run, and that of the first reference to it, are recorded too
     (``equation``: ``{"number": "(9.1)", "reference": ...}``)."""
     path = f"{chapter}.ipynb"
-    load_before = os.getloadavg()
-    result = {"chapter": chapter, "load_before": round(load_before[0], 2)}
+    result = {"chapter": chapter, "load_before": round(os.getloadavg()[0], 2)}
     with chromium_contexts(("allow",), extra_args=NETWORK_OFF_ARGS) as (context,):
         browser = OfflineBrowser(context)
-        not_found, worker_errors, responses = [], [], [0]
-
-        def on_response(response):
-            responses[0] += 1
-            if response.status == 404:
-                not_found.append(response.url)
-
-        context.on("response", on_response)
         with browser.page(width=1400, height=1000) as (page, errors):
-            console = []
-            page.on("console", lambda m: console.append(m.text))
-            page.on("worker", lambda w: w.on("console", lambda m: worker_errors.append(m.text)
-                                                 if m.type == "error" else None))
+            recorder = _Recorder(context, page)
             page.add_init_script(FIND_NB)
             t0 = time.perf_counter()
             page.goto(f"{base}/live/lab/index.html?path={path}", wait_until="load")
             try:
-                page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)
-                result["ready_s"] = time.perf_counter() - t0
-                result["record_timing"] = page.evaluate(RECORD_TIMING_JS, path)
-                t1 = time.perf_counter()
-                page.evaluate(RUN_ALL_JS, path)
-                page.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=200)
-                result["run_all_s"] = time.perf_counter() - t1
-                state = page.evaluate(RUN_STATE_JS, path)
-                result.update(cells=state["cells"], pending=state["pending"], cell_errors=state["errors"])
-                result["cell_times"] = page.evaluate(CELL_TIMES_JS, path)
-                if equation:
-                    try:
-                        page.wait_for_function(f"(a) => !!({EQUATION_JS})(a).number", arg=[path, equation],
-                                               timeout=60_000, polling=500)
-                    except Exception:
-                        pass                  # recorded as found (or not) just below
-                    result["equation"] = page.evaluate(EQUATION_JS, [path, equation])
+                _run_open_chapter(page, path, result, equation, t0)
             except Exception as exc:  # a timeout: record what happened, go on with the next chapter
-                result["failure"] = f"{type(exc).__name__}: {str(exc).splitlines()[0][:300]}"
-                try:
-                    state = page.evaluate(RUN_STATE_JS, path)
-                    result.update(cells=state.get("cells"), pending=state["pending"], cell_errors=state["errors"])
-                except Exception:
-                    pass
-            result["console_errors"] = page_errors(errors, console) + [f"worker console.error: {m}" for m in worker_errors]
-        result["not_found"], result["responses"] = not_found, responses[0]
-        result["refused"] = [u for u in browser.refused if not is_local_url(u)]
+                _record_failure(page, path, result, exc)
+            result.update(recorder.since((0, 0, 0, 0, 0, 0), errors, browser.refused))
     result["load_after"] = round(os.getloadavg()[0], 2)
     return result
+
+
+def measure_in_one_page(base: str, chapters: list[str], equations: dict | None = None, on_result=None) -> list[dict]:
+    """Run ``chapters`` one after the other in one live JupyterLab page and one kernel.
+
+    The first chapter opens as its "Run this chapter live" link opens it (a fresh profile, a new
+    kernel); each next one is opened in the same page and handed the same kernel
+    (:data:`HANDOVER_JS`), its namespace emptied first (:data:`RESET_JS`). That saves a kernel start
+    (JupyterLab's page, Pyodide and its packages: about 15 s) and the imports per chapter, which is
+    what lets the browser tests run every chapter live in ``.ci/run``. A reader's chapter starts a
+    kernel of its own: :func:`measure` times that. Returns one result per chapter, as :func:`measure`
+    (plus ``kernel``, the kernel's id, and ``handed_over``); ``on_result(result)`` is called after each.
+    """
+    equations = equations or {}
+    results = []
+    with chromium_contexts(("allow",), extra_args=NETWORK_OFF_ARGS) as (context,):
+        browser = OfflineBrowser(context)
+        with browser.page(width=1400, height=1000) as (page, errors):
+            recorder = _Recorder(context, page)
+            page.add_init_script(FIND_NB)
+            previous = None
+            for chapter in chapters:
+                path = f"{chapter}.ipynb"
+                result = {"chapter": chapter, "load_before": round(os.getloadavg()[0], 2), "handed_over": False}
+                mark = recorder.mark(errors, browser.refused)
+                t0 = time.perf_counter()
+                try:
+                    if previous is None:
+                        page.goto(f"{base}/live/lab/index.html?path={path}", wait_until="load")
+                    else:
+                        handed = page.evaluate(HANDOVER_JS, [previous, path])
+                        page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)
+                        result["handed_over"] = handed is not None and page.evaluate(KERNEL_ID_JS, path) == handed
+                        reset = page.evaluate(RESET_JS, path)
+                        if reset != page.evaluate(KERNEL_ID_JS, path):
+                            raise RuntimeError(f"the kernel's namespace was not emptied: {reset}")
+                    _run_open_chapter(page, path, result, equations.get(chapter), t0)
+                except Exception as exc:
+                    _record_failure(page, path, result, exc)
+                result["kernel"] = page.evaluate(KERNEL_ID_JS, path)
+                result.update(recorder.since(mark, errors, browser.refused))
+                result["load_after"] = round(os.getloadavg()[0], 2)
+                results.append(result)
+                if on_result is not None:
+                    on_result(result)
+                if "failure" in result:   # the page may be stuck: the next chapter in a page of its own
+                    break
+                previous = path
+    done = {r["chapter"] for r in results}
+    rest = [c for c in chapters if c not in done]
+    if rest:
+        results += measure_in_one_page(base, rest, equations, on_result)
+    return results
 
 
 def heavy(result: dict, n: int) -> list[dict]:
@@ -195,6 +326,8 @@ def main(argv=None) -> int:
     parser.add_argument("--html", type=pathlib.Path, default=ROOT / "_build" / "html",
                         help="the built HTML book with its live part (default _build/html)")
     parser.add_argument("--heavy", type=int, default=3, help="how many of the heaviest cells to list")
+    parser.add_argument("--one-page", action="store_true",
+                        help="one page and one kernel for all the chapters, as the tests run them")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "benchmarks" / "results" / "live_chapters.json")
     args = parser.parse_args(argv)
     if not (args.html / "live" / "lab" / "index.html").exists():
@@ -207,15 +340,20 @@ def main(argv=None) -> int:
         args.out.write_text(json.dumps({"when": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                                         "html": str(args.html), "cpus": os.cpu_count(), "results": results}, indent=1))
 
+    def report(r):
+        results.append(r)
+        write()                           # after every chapter: a long run can be followed, or stopped
+        print(f"{r['chapter']}: ready {r.get('ready_s', float('nan')):.1f} s, run all "
+              f"{r.get('run_all_s', float('nan')):.1f} s, {len(r.get('cell_errors', []))} cell errors, "
+              f"{len(r['console_errors'])} console errors, {len(r['not_found'])} 404, "
+              f"{len(r['refused'])} refused{', ' + r['failure'] if 'failure' in r else ''}", flush=True)
+
     with serve(args.html) as base:
-        for chapter in chapters:
-            r = measure(base, chapter)
-            results.append(r)
-            write()                       # after every chapter: a long run can be followed, or stopped
-            print(f"{chapter}: ready {r.get('ready_s', float('nan')):.1f} s, run all "
-                  f"{r.get('run_all_s', float('nan')):.1f} s, {len(r.get('cell_errors', []))} cell errors, "
-                  f"{len(r['console_errors'])} console errors, {len(r['not_found'])} 404, "
-                  f"{len(r['refused'])} refused{', ' + r['failure'] if 'failure' in r else ''}", flush=True)
+        if args.one_page:
+            measure_in_one_page(base, chapters, on_result=report)
+        else:
+            for chapter in chapters:
+                report(measure(base, chapter))
     print()
     print(table(results, args.heavy))
     for r in results:
