@@ -39,7 +39,7 @@ import sympy as sp
 from sympy.core.function import AppliedUndef
 
 from ._common import _expression_structure, _match_parameters
-from ._compiled import CompiledRHS
+from ._compiled import CompiledRHS, numba_enabled
 from ._validation import finite
 from .integrate import Trajectory, simulate as _simulate
 
@@ -1196,7 +1196,11 @@ class NumericLagrangianSystem:
     baumgarte : float, default ``DEFAULT_BAUMGARTE`` (10 1/s)
         Rate of the constraint stabilisation, >= 0 (see :meth:`LagrangianSystem.to_numeric`).
     _reference : {"plain", "numpy"}, default "plain"
-        Private: the arithmetic of the uncompiled path.
+        Private: the arithmetic of the uncompiled path. ``"numpy"`` (the package's own systems)
+        applies only where numba runs: without it (the live book in the browser, or
+        ``MECHANICS_DISABLE_NUMBA=1``) the uncompiled path is all there is, and the plain one
+        runs the generated code that numba compiles on a desktop (for the double pendulum 4 µs a call
+        in plain Python, against 21 µs for numpy).
 
     Attributes
     ----------
@@ -1264,7 +1268,9 @@ class NumericLagrangianSystem:
         if self.m:
             self._params_exact[-1] = 0.0  # multipliers without the stabilisation terms
         self._plist = list(map(float, self._params))
-        self._numpy_reference = _reference == "numpy"
+        # numpy (lambdify and numpy.linalg.solve): the arithmetic of the book's stored numbers, beside
+        # the compiled path; without numba (the browser), the generated code as plain Python instead
+        self._numpy_reference = _reference == "numpy" and numba_enabled()
         pv = tuple(self._params)
         self._rhs = CompiledRHS(self._rhs_reference, None,
                                 (lambda: code.canonical(pv)) if code.canonical_possible else None,
@@ -2050,7 +2056,6 @@ class _NumericCode:
         """
         if not self.canonical_possible:
             return None
-        from ._compiled import numba_enabled
         mode = numba_enabled()  # compiled and plain-Python builds are kept apart
         if self._canonical is None or self._canonical[0] != mode:
             self._canonical = (mode, self._build_canonical() or False)

@@ -302,7 +302,9 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
         Pixels per displayed pixel of the frames: the frames are rendered at ``density * fig.dpi``
         and the player shows them at the figure's size, so ``density=2`` is sharp on
         high-density screens. By default the largest of 2, 1.5 and 1 whose estimated size
-        (from the first frame) stays within ``budget_mb``.
+        (from the first frame) stays within ``budget_mb``; in the live book
+        (:func:`mechanics.in_browser`) 1, since Python in WebAssembly takes several seconds to
+        render and encode the frames of an animation at twice the resolution.
     budget_mb : float
         Size the automatic ``density`` aims to stay below, in MB.
 
@@ -336,8 +338,10 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
 
     import matplotlib
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, HTMLWriter
+    from matplotlib.animation import HTMLWriter
     from IPython.display import HTML
+
+    from . import in_browser
 
     frame_list = list(range(frames)) if isinstance(frames, (int, np.integer)) else list(frames)
     if not frame_list:
@@ -348,6 +352,8 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
     fig.canvas.draw()                                   # the layout of the first frame ...
     if fig.get_layout_engine() is not None:
         fig.set_layout_engine("none")                   # ... is kept for all frames
+    if density is None and in_browser():
+        density = 1.0
     if density is None:
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=2 * fig.dpi)
@@ -358,12 +364,15 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
                 density = d
                 break
     matplotlib.rcParams["animation.embed_limit"] = embed_limit_mb
-    anim = FuncAnimation(fig, update, frames=frame_list, interval=1000.0 / fps, blit=False,
-                         cache_frame_data=False)
-    with tempfile.TemporaryDirectory() as tmp:
+    # The frames go to matplotlib's HTML writer one by one: each is drawn once, as the writer saves
+    # it (FuncAnimation.save draws every frame a second time, for a screen this figure does not have).
+    with tempfile.TemporaryDirectory() as tmp, matplotlib.rc_context({"savefig.bbox": None}):
         path = Path(tmp, "animation.html")
         writer = HTMLWriter(fps=fps, embed_frames=True, default_mode="loop")
-        anim.save(str(path), writer=writer, dpi=fig.dpi * float(density))
+        with writer.saving(fig, str(path), fig.dpi * float(density)):
+            for frame in frame_list:
+                update(frame)
+                writer.grab_frame()
         html = path.read_text(encoding="utf-8")
     width = int(round(fig.get_size_inches()[0] * fig.dpi))
     html = re.sub(r'<img id="(_anim_img\w+)"', rf'<img id="\1" style="width: {width}px; max-width: 100%; height: auto"',

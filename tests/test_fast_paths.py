@@ -403,6 +403,37 @@ def test_package_systems_keep_the_numpy_reference():
     assert DoublePendulum().numeric._numpy_reference is True
 
 
+def test_without_numba_package_systems_run_their_generated_code_as_plain_python(monkeypatch):
+    """The browser's path (no numba, nothing compiled to stand beside): the package's systems run
+    the generated code in plain Python, not numpy; the accelerations are the hand-derived ones."""
+    from mechanics.pendulums import double_pendulum_lagrangian
+
+    system = double_pendulum_lagrangian()
+    values = {"m1": 1.3, "m2": 0.7, "l1": 1.1, "l2": 0.9, "g": 9.8}
+    desktop = system.to_numeric(values, _reference="numpy")
+    assert desktop._numpy_reference is _compiled.numba_enabled()
+    monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")
+    browser = system.to_numeric(values, _reference="numpy")
+    assert browser._numpy_reference is False
+    m1, m2, l1, l2, g = values.values()
+    rng = np.random.default_rng(7)
+    for y in rng.uniform(-3, 3, size=(20, 4)):
+        th1, th2, w1, w2 = y
+        d = th1 - th2
+        den = 2 * m1 + m2 - m2 * np.cos(2 * d)
+        a1 = (-g * (2 * m1 + m2) * np.sin(th1) - m2 * g * np.sin(th1 - 2 * th2)
+              - 2 * np.sin(d) * m2 * (w2**2 * l2 + w1**2 * l1 * np.cos(d))) / (l1 * den)
+        a2 = (2 * np.sin(d) * (w1**2 * l1 * (m1 + m2) + g * (m1 + m2) * np.cos(th1)
+                               + w2**2 * l2 * m2 * np.cos(d))) / (l2 * den)
+        np.testing.assert_allclose(browser.accelerations(0.0, y), [a1, a2], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(browser.accelerations(0.0, y), desktop.accelerations(0.0, y), rtol=1e-13, atol=1e-13)
+    # the same (regular) motion on both paths, to the integrator's tolerance
+    y0 = [0.3, -0.2, 0.0, 0.1]
+    a, b = (n.simulate(y0, (0.0, 5.0)) for n in (desktop, browser))
+    assert b.info["compiled"] is False
+    np.testing.assert_allclose(b.y[:, -1], a.y[:, -1], rtol=0, atol=1e-8)
+
+
 # --------------------------------------------------------------------------- public/private
 def test_no_module_imports_a_private_scipy_module():
     import re
