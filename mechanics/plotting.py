@@ -302,9 +302,7 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
         Pixels per displayed pixel of the frames: the frames are rendered at ``density * fig.dpi``
         and the player shows them at the figure's size, so ``density=2`` is sharp on
         high-density screens. By default the largest of 2, 1.5 and 1 whose estimated size
-        (from the first frame) stays within ``budget_mb``; in the live book
-        (:func:`mechanics.in_browser`) 1, since Python in WebAssembly takes several seconds to
-        render and encode the frames of an animation at twice the resolution.
+        (from the first frame) stays within ``budget_mb``.
     budget_mb : float
         Size the automatic ``density`` aims to stay below, in MB.
 
@@ -341,8 +339,6 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
     from matplotlib.animation import HTMLWriter
     from IPython.display import HTML
 
-    from . import in_browser
-
     frame_list = list(range(frames)) if isinstance(frames, (int, np.integer)) else list(frames)
     if not frame_list:
         raise ValueError("frames must not be empty")
@@ -352,8 +348,6 @@ def jshtml_animation(fig, update: Callable[[int], Sequence], frames, *, fps: flo
     fig.canvas.draw()                                   # the layout of the first frame ...
     if fig.get_layout_engine() is not None:
         fig.set_layout_engine("none")                   # ... is kept for all frames
-    if density is None and in_browser():
-        density = 1.0
     if density is None:
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=2 * fig.dpi)

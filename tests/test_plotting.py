@@ -141,22 +141,6 @@ def test_every_player_button_has_an_inline_svg_icon_and_no_font_or_cdn():
     assert "\u23f8" not in html and "\u23ee" not in html          # no glyphs that need a font
 
 
-def test_animation_frames_in_the_browser_are_rendered_at_the_figure_size(monkeypatch):
-    import base64
-    import io
-
-    from PIL import Image
-
-    import mechanics
-
-    monkeypatch.setattr(mechanics, "in_browser", lambda: True)
-    html = _player(n_frames=2)                                     # small: 2x on a desktop (below)
-    w, h = Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size
-    assert (w, h) == (80, 60)                                      # 2 in x 40 dpi, 1.5 in x 40 dpi
-    html = _player(n_frames=2, density=2)                          # asked for: as asked
-    assert Image.open(io.BytesIO(base64.b64decode(re.findall(r'base64,([^"]+)"', html)[0]))).size == (160, 120)
-
-
 def test_animation_frames_are_dense_and_shown_at_the_figure_size():
     import base64
     import io
