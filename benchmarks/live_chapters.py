@@ -121,12 +121,15 @@ HANDOVER_JS = """async ([a, b]) => {
   const nb = window.findTestNotebook(a);
   const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
   if (!kernel) return null;
-  await new Promise(r => {              // its rendering settled (no change to its page for 0.5 s):
-    let last = Date.now();              // closed mid-render, jupyterlab-myst logs "Failed to render"
-    const seen = new MutationObserver(() => { last = Date.now(); });
+  await new Promise(r => {              // its rendering settled: no MyST render running (COUNT_RENDERS_JS)
+    let last = Date.now();              // and no change to its page, for 0.5 s; closed mid-render,
+    const seen = new MutationObserver(() => { last = Date.now(); });   // jupyterlab-myst logs "Failed to render"
     seen.observe(nb.node, {subtree: true, childList: true, attributes: true, characterData: true});
     const t0 = Date.now();
-    const wait = () => (Date.now() - last > 500 || Date.now() - t0 > 10000) ? (seen.disconnect(), r()) : setTimeout(wait, 100);
+    const wait = () => {
+      if (window.__mystRenders) last = Date.now();
+      (Date.now() - last > 500 || Date.now() - t0 > 30000) ? (seen.disconnect(), r()) : setTimeout(wait, 100);
+    };
     wait();
   });
   nb.context.model.dirty = false;       // closed without the "save your work?" dialog
@@ -142,6 +145,25 @@ HANDOVER_JS = """async ([a, b]) => {
   session.dispose();
   await app.commands.execute('docmanager:open', {path: b});
   return kernel.id;
+}"""
+
+#: Count the MyST renders in progress (``window.__mystRenders``): jupyterlab-myst renders a markdown cell
+#: asynchronously (the whole notebook is parsed first), and a cell closed meanwhile logs an error.
+COUNT_RENDERS_JS = """(path) => {
+  const nb = window.findTestNotebook(path);
+  const md = nb && nb.content.widgets.find(c => c.model.type === 'markdown');
+  const proto = md && Object.getPrototypeOf(md);
+  if (!proto || typeof proto.render !== 'function') return false;
+  if (!proto.__countedRenders) {
+    const render = proto.render;
+    window.__mystRenders = window.__mystRenders || 0;
+    proto.render = async function (...args) {
+      window.__mystRenders += 1;
+      try { return await render.apply(this, args); } finally { window.__mystRenders -= 1; }
+    };
+    proto.__countedRenders = true;
+  }
+  return true;
 }"""
 
 #: Empty the handed-over kernel's namespace (IPython's ``%reset -f``) and close its figures: the next
@@ -272,6 +294,8 @@ def measure_in_one_page(base: str, chapters: list[str], equations: dict | None =
                 try:
                     if previous is None:
                         page.goto(f"{base}/live/lab/index.html?path={path}", wait_until="load")
+                        page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)
+                        result["renders_counted"] = page.evaluate(COUNT_RENDERS_JS, path)
                     else:
                         handed = page.evaluate(HANDOVER_JS, [previous, path])
                         page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+import math
+
 import numpy as np
 import sympy as sp
 
@@ -842,9 +844,9 @@ class DrivenDampedPendulum:
         return 2 * np.pi / self.omega
 
     def _rhs_reference(self, t, y):
-        phi, v = y
+        phi, v = float(y[0]), float(y[1])     # Python floats and math: the browser's path, 2.5x faster
         w2 = self.omega0 ** 2
-        return np.array([v, -2 * self.beta * v - w2 * np.sin(phi) + self.gamma * w2 * np.cos(self.omega * t)])
+        return np.array([v, -2 * self.beta * v - w2 * math.sin(phi) + self.gamma * w2 * math.cos(self.omega * t)])
 
     @property
     def rhs(self):

@@ -185,9 +185,11 @@ RUN_STATE_JS = """(path) => {
   if (!kernel) return {done: false, errors: [], pending: -1, status: 'no kernel'};
   const cells = nb.content.widgets.filter(c => c.model.type === 'code');
   const errors = [];
-  cells.forEach((c, i) => c.model.outputs.toJSON().forEach(o => {
-    if (o.output_type === 'error') errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`);
-  }));
+  // (called every few 100 ms during a run: only an error output is serialised, not the figures)
+  cells.forEach((c, i) => { for (let j = 0; j < c.model.outputs.length; j++) {
+    const item = c.model.outputs.get(j);
+    if (item.type === 'error') { const o = item.toJSON(); errors.push(`cell ${i}: ${o.ename}: ${o.evalue}`); }
+  } });
   // (cells outside the window may not be rendered: read the models, the prompt only if drawn)
   const pending = cells.filter(c => {
     const prompt = c.node && c.node.querySelector('.jp-InputPrompt');
