@@ -115,36 +115,40 @@ def pick(all_chapters: list[str], names: list[str]) -> list[str]:
 
 #: Hand the kernel of the notebook ``a`` (run, and now closed) over to the chapter ``b``, and open it:
 #: the kernel's session is renamed to ``b``, so that ``b``'s notebook connects to the running kernel
-#: (JupyterLab looks for a session by path) instead of starting one. Returns the kernel's id.
+#: (JupyterLab looks for a session by path) instead of starting one. Returns the kernel's id, or
+#: ``null`` if there was none to hand over (``b`` is opened all the same, with a kernel of its own).
 HANDOVER_JS = """async ([a, b]) => {
   const app = window.jupyterapp;
-  const nb = window.findTestNotebook(a);
-  const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
-  if (!kernel) return null;
-  await new Promise(r => {              // its rendering settled: no MyST render running (COUNT_RENDERS_JS)
-    let last = Date.now();              // and no change to its page, for 0.5 s; closed mid-render,
-    const seen = new MutationObserver(() => { last = Date.now(); });   // jupyterlab-myst logs "Failed to render"
-    seen.observe(nb.node, {subtree: true, childList: true, attributes: true, characterData: true});
-    const t0 = Date.now();
-    const wait = () => {
-      if (window.__mystRenders) last = Date.now();
-      (Date.now() - last > 500 || Date.now() - t0 > 30000) ? (seen.disconnect(), r()) : setTimeout(wait, 100);
-    };
-    wait();
-  });
-  nb.context.model.dirty = false;       // closed without the "save your work?" dialog
-  nb.close();                           // its session, and the kernel, keep running
-  await new Promise(r => { const wait = () => nb.isDisposed ? r() : setTimeout(wait, 50); wait(); });
-  const sessions = app.serviceManager.sessions;
-  await sessions.refreshRunning();
-  const model = Array.from(sessions.running()).find(m => m.path === a);
-  if (!model) return null;
-  const session = sessions.connectTo({model});
-  await session.setPath(b);
-  await session.setName(b);
-  session.dispose();
+  const handed = await (async () => {
+    const nb = window.findTestNotebook(a);
+    const kernel = nb && nb.sessionContext.session && nb.sessionContext.session.kernel;
+    if (!kernel) return null;
+    await new Promise(r => {              // its rendering settled: no MyST render running (COUNT_RENDERS_JS)
+      let last = Date.now();              // and no change to its page, for 0.5 s; closed mid-render,
+      const seen = new MutationObserver(() => { last = Date.now(); });   // jupyterlab-myst logs "Failed to render"
+      seen.observe(nb.node, {subtree: true, childList: true, attributes: true, characterData: true});
+      const t0 = Date.now();
+      const wait = () => {
+        if (window.__mystRenders) last = Date.now();
+        (Date.now() - last > 500 || Date.now() - t0 > 30000) ? (seen.disconnect(), r()) : setTimeout(wait, 100);
+      };
+      wait();
+    });
+    nb.context.model.dirty = false;       // closed without the "save your work?" dialog
+    nb.close();                           // its session, and the kernel, keep running
+    await new Promise(r => { const wait = () => nb.isDisposed ? r() : setTimeout(wait, 50); wait(); });
+    const sessions = app.serviceManager.sessions;
+    await sessions.refreshRunning();
+    const model = Array.from(sessions.running()).find(m => m.path === a);
+    if (!model) return null;
+    const session = sessions.connectTo({model});
+    await session.setPath(b);
+    await session.setName(b);
+    session.dispose();
+    return kernel.id;
+  })();
   await app.commands.execute('docmanager:open', {path: b});
-  return kernel.id;
+  return handed;
 }"""
 
 #: Count the MyST renders in progress (``window.__mystRenders``): jupyterlab-myst renders a markdown cell
@@ -273,8 +277,9 @@ def measure_in_one_page(base: str, chapters: list[str], equations: dict | None =
     The first chapter opens as its "Run this chapter live" link opens it (a fresh profile, a new
     kernel); each next one is opened in the same page and handed the same kernel
     (:data:`HANDOVER_JS`), its namespace emptied first (:data:`RESET_JS`). That saves a kernel start
-    (JupyterLab's page, Pyodide and its packages: about 15 s) and the imports per chapter, which is
-    what lets the browser tests run every chapter live in ``.ci/run``. A reader's chapter starts a
+    (JupyterLab's page, Pyodide and its packages: about 15 s) and the imports per chapter: all 26
+    chapters in two such pages take about 8.5 minutes on two cores, against 19.6 minutes of one
+    core with a kernel each. A reader's chapter starts a
     kernel of its own: :func:`measure` times that. Returns one result per chapter, as :func:`measure`
     (plus ``kernel``, the kernel's id, and ``handed_over``); ``on_result(result)`` is called after each.
     """

@@ -19,9 +19,8 @@ Cartesian coordinates on the sphere (no singularity) and converts back to ``(the
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import math
+from functools import lru_cache
 
 import numpy as np
 import sympy as sp
