@@ -658,35 +658,57 @@ def _shrink_data_uri(match: re.Match) -> str:
     return "data:image/png;base64," + encoded
 
 
-def shrink_images(outdir: pathlib.Path) -> int:
+def _shrink_image_file(f: pathlib.Path) -> int:
+    """Re-encode one figure file with a palette (in place); the bytes saved."""
+    raw = f.read_bytes()
+    new = palette_png(raw)
+    if new is raw:
+        return 0
+    f.write_bytes(new)
+    return len(raw) - len(new)
+
+
+def _shrink_page(page: pathlib.Path) -> int:
+    """Re-encode the PNG frames embedded in one page with a palette (in place); the bytes saved."""
+    html = page.read_text(encoding="utf-8")
+    if "data:image/png;base64," not in html:
+        return 0
+    new_html = _DATA_PNG.sub(_shrink_data_uri, html)
+    if new_html == html:
+        return 0
+    page.write_text(new_html, encoding="utf-8")
+    return len(html.encode()) - len(new_html.encode())
+
+
+def _shrink_task(task: tuple[str, pathlib.Path]) -> int:
+    kind, path = task
+    return _shrink_image_file(path) if kind == "image" else _shrink_page(path)
+
+
+def shrink_images(outdir: pathlib.Path, jobs: int = 1) -> int:
     """Re-encode the figures (``_images/*.png``) and the PNG frames embedded in the pages with a palette.
 
-    The live part of the site (``live/``) is left alone. Returns the bytes saved.
+    The live part of the site (``live/``) is left alone. Returns the bytes saved. With ``jobs > 1``
+    the files are shared out among that many processes, largest first (each file is re-encoded
+    the same way whichever process does it, so the result is the same byte for byte).
     """
-    saved = 0
-    for f in sorted((outdir / "_images").glob("*.png")):
-        raw = f.read_bytes()
-        new = palette_png(raw)
-        if new is not raw:
-            f.write_bytes(new)
-            saved += len(raw) - len(new)
-    for page in sorted(outdir.rglob("*.html")):
-        if page.relative_to(outdir).parts[0] in {"live", "_static"}:
-            continue
-        html = page.read_text(encoding="utf-8")
-        if "data:image/png;base64," not in html:
-            continue
-        new_html = _DATA_PNG.sub(_shrink_data_uri, html)
-        if new_html != html:
-            page.write_text(new_html, encoding="utf-8")
-            saved += len(html.encode()) - len(new_html.encode())
-    return saved
+    tasks = [("image", f) for f in sorted((outdir / "_images").glob("*.png"))]
+    tasks += [("page", page) for page in sorted(outdir.rglob("*.html"))
+              if page.relative_to(outdir).parts[0] not in {"live", "_static"}]
+    if jobs <= 1 or len(tasks) < 2:
+        return sum(map(_shrink_task, tasks))
+    import concurrent.futures
+    import multiprocessing
+
+    tasks.sort(key=lambda task: task[1].stat().st_size, reverse=True)    # the longest first
+    with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+        return sum(pool.map(_shrink_task, tasks))
 
 
 def on_shrink_images(app: Sphinx, exception) -> None:
     if exception is not None or app.builder.format != "html":
         return
-    saved = shrink_images(pathlib.Path(app.outdir))
+    saved = shrink_images(pathlib.Path(app.outdir), jobs=build_jobs())
     logger.info("book_html: figures re-encoded with a palette, %.1f MB saved", saved / 1e6)
 
 

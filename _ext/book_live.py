@@ -364,6 +364,51 @@ def assemble_pyodide(dest: pathlib.Path, cache: pathlib.Path) -> dict:
 KEEP_SOURCE = ("mechanics",)
 
 
+def repack_processes(n_jobs: int, environ=os.environ) -> int:
+    """Node.js processes the wheels are repacked in: one per build process (``BOOK_BUILD_JOBS``,
+    default every core: the build does nothing else then), at most one per wheel."""
+    from book_html import build_jobs
+
+    return max(1, min(n_jobs, build_jobs(environ)))
+
+
+def share_out(jobs: list[dict], n: int, size=lambda job: pathlib.Path(job["src"]).stat().st_size) -> list[list[dict]]:
+    """``jobs`` in ``n`` groups of about equal total size (largest first, each to the lightest group);
+    matplotlib's job (the one with ``extra``, which loads matplotlib for its font list) opens a group."""
+    groups = [[] for _ in range(max(1, n))]
+    load = [0] * len(groups)
+    for job in sorted(jobs, key=lambda j: ("extra" not in j, -size(j))):
+        k = load.index(min(load))
+        groups[k].append(job)
+        load[k] += size(job)
+    return [g for g in groups if g]
+
+
+def _repack_in_processes(jobs: list[dict], dest: pathlib.Path, out_dir: pathlib.Path, tmp: pathlib.Path,
+                         n: int) -> list[str]:
+    """Run ``_ext/pyodide_repack.mjs`` on ``jobs`` in ``n`` Node.js processes at once; the Python
+    version each reports."""
+    procs = []
+    for k, group in enumerate(share_out(jobs, n)):
+        config, result = tmp / f"config-{k}.json", tmp / f"result-{k}.json"
+        config.write_text(json.dumps({
+            "pyodide": str(dest), "ext": str(pathlib.Path(__file__).parent), "jobs": group,
+            "fontlist": str(out_dir / "fontlist.json") if any("extra" in j for j in group) else None,
+            "result": str(result)}))
+        cmd = ["node", str(pathlib.Path(__file__).parent / "pyodide_repack.mjs"), str(config)]
+        procs.append((cmd, result, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+    pythons, failures = [], []
+    for cmd, result, proc in procs:
+        out, err = proc.communicate()
+        if proc.returncode != 0:
+            failures.append(f"command failed ({proc.returncode}): {' '.join(cmd)}\n{out[-2000:]}\n{err[-2000:]}")
+        else:
+            pythons.append(json.loads(result.read_text())["python"])
+    if failures:
+        raise LiveBuildError("\n".join(failures))
+    return pythons
+
+
 def repack_site(dest: pathlib.Path, packages: dict, cache: pathlib.Path, python_version: str) -> dict:
     """Replace every wheel in ``dest`` by its byte-compiled repack (``_ext/pyodide_repack.py``).
 
@@ -397,16 +442,10 @@ def repack_site(dest: pathlib.Path, packages: dict, cache: pathlib.Path, python_
                                  "(install nodejs, or build with BOOK_LIVE=0)")
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory(prefix="book-repack-") as tmp:
-            config = pathlib.Path(tmp) / "config.json"
-            result = pathlib.Path(tmp) / "result.json"
-            config.write_text(json.dumps({
-                "pyodide": str(dest), "ext": str(pathlib.Path(__file__).parent), "jobs": jobs,
-                "fontlist": str(out_dir / "fontlist.json") if any("extra" in j for j in jobs) else None,
-                "result": str(result)}))
-            _run(["node", str(pathlib.Path(__file__).parent / "pyodide_repack.mjs"), str(config)])
-            python = json.loads(result.read_text())["python"]
-        if python.split()[0] != python_version:
-            raise LiveBuildError(f"the wheels were compiled by Python {python}, not Pyodide's {python_version}")
+            pythons = _repack_in_processes(jobs, dest, out_dir, pathlib.Path(tmp), repack_processes(len(jobs)))
+        for python in pythons:
+            if python.split()[0] != python_version:
+                raise LiveBuildError(f"the wheels were compiled by Python {python}, not Pyodide's {python_version}")
         for job in jobs:
             os.replace(job["dst"], job["dst"][: -len(".part")])
         seconds = time.perf_counter() - t0

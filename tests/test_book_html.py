@@ -264,6 +264,26 @@ def test_shrink_images_rewrites_figures_and_embedded_frames_but_not_the_live_sit
     assert "\\\n" in uris[1] and "\\\n" not in uris[0]
 
 
+def test_shrink_images_in_two_processes_gives_the_same_bytes_as_in_one(tmp_path):
+    import base64
+    import shutil
+    raw = _figure_png()
+    site = tmp_path / "one"
+    (site / "_images").mkdir(parents=True)
+    (site / "book").mkdir()
+    b64 = base64.b64encode(raw).decode()
+    for k in range(3):
+        (site / "_images" / f"f{k}.png").write_bytes(raw)
+        (site / "book" / f"p{k}.html").write_text(f'<img src="data:image/png;base64,{b64}">' * (k + 1))
+    (site / "book" / "plain.html").write_text("<p>no figure</p>")
+    shutil.copytree(site, tmp_path / "two")
+    saved_one = book_html.shrink_images(site, jobs=1)
+    saved_two = book_html.shrink_images(tmp_path / "two", jobs=2)
+    assert saved_one == saved_two > 0
+    for f in sorted(site.rglob("*.*")):
+        assert (tmp_path / "two" / f.relative_to(site)).read_bytes() == f.read_bytes(), f
+
+
 def test_build_jobs_from_the_environment():
     assert book_html.build_jobs({"BOOK_BUILD_JOBS": "3"}) == 3
     assert book_html.build_jobs({"BOOK_BUILD_JOBS": " 1 "}) == 1

@@ -219,3 +219,17 @@ def test_forward_references_inside_a_chapter_are_written_out():
     assert out["cells"][1]["source"] == box
     assert out["cells"][2]["source"] == "as {ref}`the box <corr-here>` says"    # defined above: myst resolves it
     assert book_live.resolve_refs("{ref}`the box <corr-here>`", REFS, here, frozenset({"corr-here"})) == "the box"
+
+
+def test_the_wheels_are_shared_out_among_the_repack_processes_by_size():
+    sizes = {"a": 50, "b": 40, "c": 30, "d": 20, "e": 10, "matplotlib": 5}
+    jobs = [{"src": name, **({"extra": {"f": "x"}} if name == "matplotlib" else {})} for name in sizes]
+    groups = book_live.share_out(jobs, 2, size=lambda job: sizes[job["src"]])
+    assert sorted(j["src"] for g in groups for j in g) == sorted(sizes)      # each wheel once
+    assert groups[0][0]["src"] == "matplotlib"          # the font list's job opens a group
+    loads = sorted(sum(sizes[j["src"]] for j in g) for g in groups)
+    assert loads == [75, 80]                            # 5+40+30 and 50+20+10, largest first
+    assert book_live.share_out(jobs[:1], 4, size=lambda job: 1) == [jobs[:1]]   # no empty groups
+    assert book_live.repack_processes(39, {"BOOK_BUILD_JOBS": "2"}) == 2
+    assert book_live.repack_processes(1, {"BOOK_BUILD_JOBS": "2"}) == 1
+    assert book_live.repack_processes(39, {"BOOK_BUILD_JOBS": "1"}) == 1
