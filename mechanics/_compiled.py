@@ -1210,6 +1210,100 @@ def _driven_ensemble_numpy(phi0, v0, gammas, omega0, beta, omega, n_transient, n
     lyap[:] = total / (n_samples * period) if lyapunov else np.nan
 
 
+def _driven_ensemble_scalar(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps, lyapunov,
+                           table, A, B, samples, lyap):
+    """The loops of :func:`_driven_ensemble_py` in plain Python on floats, one orbit after another.
+
+    The path without numba for a few orbits (a single attractor, the explorer): there numpy's
+    per-call cost on arrays of one or two elements is most of the time, and these loops on Python
+    floats are several times faster. The operations are those of the compiled kernel, in its order.
+    """
+    ns = B.size
+    w2 = omega0 * omega0
+    period = 2.0 * math.pi / omega
+    h = period / steps
+    n_periods = n_transient + n_samples
+    rows = [[h * A[i, j] for j in range(i)] for i in range(ns)]
+    b = [float(B[i]) for i in range(ns)]
+    drive = table.tolist()
+    two_beta = 2.0 * beta
+    sin, cos = math.sin, math.cos
+    for k in range(gammas.size):
+        g = float(gammas[k]) * w2
+        kx = [0.0] * ns
+        kv = [0.0] * ns
+        lx = [0.0] * ns
+        lv = [0.0] * ns
+        x = float(phi0[k])
+        v = float(v0[k])
+        dx = 0.7071067811865476
+        dv = 0.7071067811865476
+        total = 0.0
+        xs = [0.0] * n_samples
+        vs = [0.0] * n_samples
+        for m in range(n_periods):
+            if m >= n_transient:
+                xs[m - n_transient] = x
+                vs[m - n_transient] = v
+            if not lyapunov and m == n_periods - 1:
+                break
+            for s in range(steps):
+                cosines = drive[s]
+                for i in range(ns):
+                    xi = x
+                    vi = v
+                    ex = dx
+                    ev = dv
+                    row = rows[i]
+                    if lyapunov:
+                        for j in range(i):
+                            a = row[j]
+                            xi += a * kx[j]
+                            vi += a * kv[j]
+                            ex += a * lx[j]
+                            ev += a * lv[j]
+                    else:
+                        for j in range(i):
+                            a = row[j]
+                            xi += a * kx[j]
+                            vi += a * kv[j]
+                    kx[i] = vi
+                    kv[i] = -two_beta * vi - w2 * sin(xi) + g * cosines[i]
+                    if lyapunov:
+                        lx[i] = ev
+                        lv[i] = -two_beta * ev - w2 * cos(xi) * ex
+                sx = 0.0
+                sv = 0.0
+                tx = 0.0
+                tv = 0.0
+                for i in range(ns):
+                    sx += b[i] * kx[i]
+                    sv += b[i] * kv[i]
+                    if lyapunov:
+                        tx += b[i] * lx[i]
+                        tv += b[i] * lv[i]
+                x += h * sx
+                v += h * sv
+                if lyapunov:
+                    dx += h * tx
+                    dv += h * tv
+            if lyapunov:
+                d = math.sqrt(dx * dx + dv * dv)
+                if m >= n_transient:
+                    total += math.log(d)
+                dx /= d
+                dv /= d
+        samples[k, 0, :] = xs
+        samples[k, 1, :] = vs
+        lyap[k] = total / (n_samples * period) if lyapunov else np.nan
+
+
+#: Without numba, ensembles of at most this many orbits run in :func:`_driven_ensemble_scalar`
+#: (measured natively: one orbit 4 to 8 times faster than on the numpy path, whose cost hardly
+#: depends on the number of orbits; four about 1.1 to 1.4 times; six slower).
+SCALAR_ENSEMBLE_MAX = 4
+
+
 def driven_pendulum_ensemble(phi0, v0, gammas, omega0, beta, omega, n_transient, n_samples, steps,
                              lyapunov=False, compiled=True):
     """Run the driven-pendulum ensemble (compiled kernel if ``compiled`` and numba is on, else numpy).
@@ -1222,7 +1316,10 @@ def driven_pendulum_ensemble(phi0, v0, gammas, omega0, beta, omega, n_transient,
     v0 = np.ascontiguousarray(v0, dtype=float)
     samples = np.empty((gammas.size, 2, int(n_samples)))
     lyap = np.empty(gammas.size)
-    run = _driven_ensemble_kernel() if (compiled and numba_enabled()) else _driven_ensemble_numpy
+    if compiled and numba_enabled():
+        run = _driven_ensemble_kernel()
+    else:
+        run = _driven_ensemble_scalar if gammas.size <= SCALAR_ENSEMBLE_MAX else _driven_ensemble_numpy
     if gammas.size:
         run(phi0, v0, gammas, float(omega0), float(beta), float(omega), int(n_transient), int(n_samples),
             int(steps), bool(lyapunov), _drive_table(float(omega), int(steps)), _RK8_A, _RK8_B, samples, lyap)

@@ -154,6 +154,43 @@ def test_compiled_and_numpy_ensemble_paths_agree():
     np.testing.assert_allclose(bifurcation_diagram(g, y0, 20, 10), a, rtol=0, atol=0)
 
 
+def test_without_numba_a_few_orbits_run_the_kernels_own_loops_on_floats():
+    from mechanics import _compiled
+    from mechanics.pendulums import TAYLOR_BETA, TAYLOR_OMEGA0
+
+    def run(f, gammas, y0, n_transient, n_samples, lyapunov=True, steps=60, beta=TAYLOR_OMEGA0 / 8):
+        samples, lyap = np.empty((len(gammas), 2, n_samples)), np.empty(len(gammas))
+        f(np.array(y0[0], float), np.array(y0[1], float), np.array(gammas, float), TAYLOR_OMEGA0, beta,
+          2 * np.pi, n_transient, n_samples, steps, lyapunov, _compiled._drive_table(2 * np.pi, steps),
+          _compiled._RK8_A, _compiled._RK8_B, samples, lyap)
+        return samples, lyap
+
+    # a chaotic orbit (gamma = 1.5): the same operations in the same order give the same bits, where a
+    # different order (the numpy path) would give round-off that grows exponentially
+    chaotic = ([1.5], [[-np.pi / 2], [0.0]], 0, 40)
+    a, la = run(_compiled._driven_ensemble_scalar, *chaotic)
+    b, lb = run(_compiled._driven_ensemble_py, *chaotic)          # the kernel's loops, not compiled
+    assert np.array_equal(a, b) and np.array_equal(la, lb) and la[0] > 0
+    if _compiled.numba_enabled():                                 # and the desktop's compiled kernel
+        c, lc = run(_compiled._driven_ensemble_kernel(), *chaotic)
+        assert np.array_equal(a, c) and np.array_equal(la, lc)
+    for lyapunov in (False, True):                                # both branches of the loops
+        c, _ = run(_compiled._driven_ensemble_scalar, [1.06, 1.2], [[0.0, 1.0], [0.0, -2.0]], 3, 5, lyapunov)
+        d, _ = run(_compiled._driven_ensemble_py, [1.06, 1.2], [[0.0, 1.0], [0.0, -2.0]], 3, 5, lyapunov)
+        assert np.array_equal(c, d)
+    # the dispatch: up to SCALAR_ENSEMBLE_MAX orbits on floats, more on the numpy path (regular orbits:
+    # the paths agree to round-off)
+    n = _compiled.SCALAR_ENSEMBLE_MAX
+    g = np.linspace(0.2, 1.06, n + 1)
+    y0 = np.vstack([np.linspace(-1.0, 1.0, n + 1), np.zeros(n + 1)])
+    few, lf = bifurcation_diagram(g[:n], y0[:, :n], 20, 10, lyapunov=True, compiled=False)
+    ref, lr = run(_compiled._driven_ensemble_scalar, g[:n], y0[:, :n], 20, 10, steps=30, beta=TAYLOR_BETA)
+    assert np.array_equal(few, ref) and np.array_equal(lf, lr)
+    many, lm = bifurcation_diagram(g, y0, 20, 10, lyapunov=True, compiled=False)
+    np.testing.assert_allclose(many[:n], few, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(lm[:n], lf, rtol=1e-10, atol=1e-10)
+
+
 def test_thresholds_and_feigenbaum_ratio():
     p = DrivenDampedPendulum()
     g1 = doubling_threshold(p, 1, (1.06, 1.07), tol=1e-7)
