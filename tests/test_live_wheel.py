@@ -233,3 +233,15 @@ def test_the_wheels_are_shared_out_among_the_repack_processes_by_size():
     assert book_live.repack_processes(39, {"BOOK_BUILD_JOBS": "2"}) == 2
     assert book_live.repack_processes(1, {"BOOK_BUILD_JOBS": "2"}) == 1
     assert book_live.repack_processes(39, {"BOOK_BUILD_JOBS": "1"}) == 1
+
+
+def test_a_failed_pyodide_assembly_is_a_clear_build_error(tmp_path):
+    blocker = tmp_path / "cache"
+    blocker.write_text("a file where the cache folder should be")
+    assembly = book_live.PyodideAssembly(blocker)
+    with pytest.raises(book_live.LiveBuildError, match="assembling Pyodide failed: .*Error"):
+        assembly.result(tmp_path / "site" / "pyodide")
+    assert not (tmp_path / "site" / "pyodide").exists() and not assembly.tmp.exists()
+    stopped = book_live.PyodideAssembly(blocker)
+    stopped.cancel()                                     # a failed build stops it and leaves nothing
+    assert stopped.proc.returncode is not None and not stopped.tmp.exists()
