@@ -310,6 +310,16 @@ def test_chapter_runs_in_jupyterlite(browsers, site):
             lab.evaluate(RUN_ALL_JS, path)
             lab.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=500)
             state = lab.evaluate(RUN_STATE_JS, path)
+            # jupyterlab-myst renders a markdown cell asynchronously, after the run may be done: wait
+            # for the rendered form (a loaded machine once read the cell while it still showed its source)
+            from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+            try:
+                lab.wait_for_function(f"(p) => {{ const t = ({FIRST_MARKDOWN_JS})(p); "
+                                      f"return t.includes('Learning objectives') && !t.includes(':class:'); }}",
+                                      arg=path, timeout=60_000, polling=500)
+            except PlaywrightTimeout:
+                pass                              # the assertions below say what it shows instead
             first_markdown = lab.evaluate(FIRST_MARKDOWN_JS, path)
             lab.wait_for_function(f"(a) => !!({EQUATION_JS})(a).number", arg=[path, label], timeout=60_000, polling=500)
             equation = lab.evaluate(EQUATION_JS, [path, label])
