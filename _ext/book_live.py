@@ -397,12 +397,16 @@ def _repack_in_processes(jobs: list[dict], dest: pathlib.Path, out_dir: pathlib.
             "fontlist": str(out_dir / "fontlist.json") if any("extra" in j for j in group) else None,
             "result": str(result)}))
         cmd = ["node", str(pathlib.Path(__file__).parent / "pyodide_repack.mjs"), str(config)]
-        procs.append((cmd, result, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+        # output to files: the processes are waited for one after another, and a full pipe would stop one
+        log = tmp / f"log-{k}.txt"
+        with open(log, "w") as out:
+            procs.append((cmd, result, log, subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True)))
     pythons, failures = [], []
-    for cmd, result, proc in procs:
-        out, err = proc.communicate()
+    for cmd, result, log, proc in procs:
+        proc.wait()
         if proc.returncode != 0:
-            failures.append(f"command failed ({proc.returncode}): {' '.join(cmd)}\n{out[-2000:]}\n{err[-2000:]}")
+            failures.append(f"command failed ({proc.returncode}): {' '.join(cmd)}\n"
+                            f"{log.read_text(errors='replace')[-4000:]}")
         else:
             pythons.append(json.loads(result.read_text())["python"])
     if failures:
