@@ -3,8 +3,8 @@
 For each chapter (all of them, or those named on the command line), in a fresh browser profile
 (a first visit: nothing cached, no JupyterLab state from another chapter), the chapter is opened
 in the in-browser JupyterLab of the built site (``live/lab/``, the page the chapter's "Run this
-chapter live" link opens), and all its cells are run, as in ``tests/test_browser_live.py``
-(``test_chapter_runs_in_jupyterlite``). Recorded per chapter:
+chapter live" link opens), and all its cells are run, as in ``tests/test_browser_live_chapters.py``.
+Recorded per chapter:
 
 * seconds from opening the page to the notebook's kernel being ready (connected and idle),
 * seconds for the run-all (from the command to the last cell done),
@@ -13,6 +13,7 @@ chapter live" link opens), and all its cells are run, as in ``tests/test_browser
   browser itself and every request off 127.0.0.1 is aborted),
 * each code cell's time in the kernel (JupyterLab's ``execution`` timing metadata, switched on
   for the run: ``shell.execute_reply`` minus ``iopub.execute_input``), so the heavy cells show,
+* the text of the first markdown cell as drawn (jupyterlab-myst: the objectives box, not its source),
 * the load average of the machine before and after (the pages and Python share its cores).
 
     python benchmarks/live_chapters.py                             # every chapter, one at a time
@@ -37,13 +38,14 @@ import os
 import pathlib
 import sys
 import time
+import urllib.parse
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from browser_helpers import (FIND_NB, NETWORK_OFF_ARGS, RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser,  # noqa: E402
                              chromium_contexts, is_local_url, serve)
-from test_browser_live import EQUATION_JS, page_errors  # noqa: E402
+from test_browser_live import EQUATION_JS, FIRST_MARKDOWN_JS, MYST_DRAWN_JS, page_errors  # noqa: E402
 
 READY_MS = 300_000
 RUN_ALL_MS = 900_000
@@ -209,6 +211,12 @@ def _run_open_chapter(page, path: str, result: dict, equation: str | None, t0: f
         except Exception:
             pass                  # recorded as found (or not) just below
         result["equation"] = page.evaluate(EQUATION_JS, [path, equation])
+    # jupyterlab-myst draws a markdown cell asynchronously, possibly after the run is done
+    try:
+        page.wait_for_function(MYST_DRAWN_JS, arg=path, timeout=60_000, polling=500)
+    except Exception:
+        pass                      # recorded as drawn (or not) just below
+    result["first_markdown"] = page.evaluate(FIRST_MARKDOWN_JS, path)[:1000]
 
 
 def _record_failure(page, path: str, result: dict, exc: Exception) -> None:
@@ -274,8 +282,8 @@ def measure(base: str, chapter: str, equation: str | None = None) -> dict:
 def measure_in_one_page(base: str, chapters: list[str], equations: dict | None = None, on_result=None) -> list[dict]:
     """Run ``chapters`` one after the other in one live JupyterLab page and one kernel.
 
-    The first chapter opens as its "Run this chapter live" link opens it (a fresh profile, a new
-    kernel); each next one is opened in the same page and handed the same kernel
+    The first chapter opens as a reader opens it: its page, then the page its "Run this chapter
+    live" link points to (``link`` in its result; a fresh profile, a new kernel); each next one is opened in the same page and handed the same kernel
     (:data:`HANDOVER_JS`), its namespace emptied first (:data:`RESET_JS`). That saves a kernel start
     (JupyterLab's page, Pyodide and its packages: about 15 s) and the imports per chapter: all 26
     chapters in two such pages take about 8.5 minutes on two cores, against 19.6 minutes of one
@@ -298,7 +306,11 @@ def measure_in_one_page(base: str, chapters: list[str], equations: dict | None =
                 t0 = time.perf_counter()
                 try:
                     if previous is None:
-                        page.goto(f"{base}/live/lab/index.html?path={path}", wait_until="load")
+                        # as a reader: the chapter's page, then the page its "Run this chapter live" link opens
+                        page.goto(f"{base}/{chapter}.html", wait_until="load")
+                        result["link"] = page.locator("a.book-live-button").first.get_attribute("href")
+                        t0 = time.perf_counter()
+                        page.goto(urllib.parse.urljoin(page.url, result["link"]), wait_until="load")
                         page.wait_for_function(KERNEL_READY_JS, arg=path, timeout=READY_MS, polling=100)
                         result["renders_counted"] = page.evaluate(COUNT_RENDERS_JS, path)
                     else:

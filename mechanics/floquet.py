@@ -27,6 +27,7 @@ system of the package whose ``rhs`` carries compiled code runs in the compiled i
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import brentq
 
 from ._validation import finite, finite_array, positive
 from .integrate import simulate as _simulate
@@ -327,11 +328,13 @@ def doubling_threshold(system, period, gamma_bracket, y0=None, *, drive_period=N
 
     The orbit of ``period`` drive periods is found at ``gamma_bracket[0]`` (after ``n_transient``
     drive periods from ``y0`` at ``t = 0``, then :func:`periodic_orbit`), followed to
-    ``gamma_bracket[1]`` by continuation, and the bracket is then halved (bisection on ``gamma``)
-    until it is narrower than ``tol``: at each midpoint Newton's method finds the orbit (starting
-    from the interpolated orbits at the bracket's ends, so it also follows the orbit after it has
-    lost its stability), and the smallest real multiplier of its monodromy (central finite
-    differences, see :func:`monodromy`) says on which side of -1 the midpoint lies.
+    ``gamma_bracket[1]`` by continuation, and the crossing is then found by Brent's method
+    (:func:`scipy.optimize.brentq`) on ``mu(gamma) + 1``, ``mu`` the smallest real multiplier of the
+    orbit's monodromy (central finite differences, see :func:`monodromy`), in the last continuation
+    step: at each new ``gamma`` Newton's method finds the orbit, starting from the orbits found
+    nearest on either side, interpolated, so it also follows the orbit after it has lost its
+    stability. Brent's method keeps a bracket, as bisection does, and needs a handful of orbits
+    where bisection needs about twenty.
 
     Parameters
     ----------
@@ -360,7 +363,7 @@ def doubling_threshold(system, period, gamma_bracket, y0=None, *, drive_period=N
     n_transient : int, default 400
         Drive periods integrated before the first Newton step (>= 0).
     tol : float, default 1e-8
-        Width of the final bracket (> 0); the result is its midpoint.
+        Accuracy (> 0): the result lies within ``tol / 2`` of the crossing (``brentq``'s ``xtol``).
     eps, rtol, atol
         As in :func:`monodromy`; the default tolerances resolve Taylor's thresholds to better than 1e-7.
 
@@ -471,18 +474,26 @@ def doubling_threshold(system, period, gamma_bracket, y0=None, *, drive_period=N
         raise ValueError(f"at gamma_hi = {hi:g} the continued orbit of period {period} has no multiplier below -1 "
                          f"(multipliers {_multiplier_list(mu_hi)}): gamma_bracket does not contain its period doubling")
     # the last continuation step brackets the crossing (the critical multiplier is monotonic there) unless
-    # an earlier one already went below -1: start the bisection from the last two continuation points
+    # an earlier one already went below -1: start from the last two continuation points
     (g_a, y_a), (g_b, y_b) = orbits[-2], orbits[-1]
-    lo_, hi_ = g_a, g_b
     c_a, _ = _critical(_newton(rhs_at(g_a), y_a, 0.0, P, shift, 1e-11, 12, eps, rtol, atol)[1])
-    if not c_a > -1.0:                    # rare: the crossing is earlier; bisect on the whole bracket
-        lo_, y_a, hi_, y_b = lo, y_lo, hi, y_g
-    while hi_ - lo_ > tol:
-        mid = 0.5 * (lo_ + hi_)
-        guess = y_a + (y_b - y_a) * (mid - lo_) / (hi_ - lo_)
-        y_mid, M, _ = _newton(rhs_at(mid), guess, 0.0, P, shift, 1e-11, 12, eps, rtol, atol)
-        if _critical(M)[0] > -1.0:
-            lo_, y_a = mid, y_mid
-        else:
-            hi_, y_b = mid, y_mid
-    return float(0.5 * (lo_ + hi_))
+    known = {g_a: (y_a, c_a), g_b: (y_b, c_hi)}          # orbits found so far: gamma -> (orbit, critical)
+    lo_, hi_ = g_a, g_b
+    if not c_a > -1.0:                    # rare: the crossing is earlier; search the whole bracket
+        lo_, hi_ = lo, hi
+        known.update({lo: (y_lo, c_lo), hi: (y_g, c_hi)})
+
+    def excess(g):
+        """The critical multiplier + 1 of the orbit at ``g``: > 0 below the threshold, < 0 above it."""
+        if g not in known:
+            # Newton from the orbit interpolated between the nearest orbits found on either side
+            below = max(k for k in known if k < g)
+            above = min(k for k in known if k > g)
+            guess = known[below][0] + (known[above][0] - known[below][0]) * (g - below) / (above - below)
+            y_g_, M_, _ = _newton(rhs_at(g), guess, 0.0, P, shift, 1e-11, 12, eps, rtol, atol)
+            known[g] = (y_g_, _critical(M_)[0])
+        c = known[g][1]
+        return c + 1.0 if np.isfinite(c) else 1.0        # no real multiplier: a complex pair, above -1
+
+    # Brent's method (bracketing, so as safe as bisection; a few steps where bisection takes ~20)
+    return float(brentq(excess, lo_, hi_, xtol=tol / 2))

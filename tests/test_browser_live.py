@@ -4,8 +4,9 @@ The HTML book (``_build/html``, built by ``.ci/run`` just before pytest, live pa
 ``BOOK_HTML=/path/to/html``) is served from 127.0.0.1. For each chapter of :data:`EXPLORER_CHAPTERS`
 the test clicks the explorer's "Run this explorer live" button, waits for the working explorer (the
 lean runner: Pyodide in a Web Worker, HTML controls in the page), moves a slider and checks that
-the figure changed, with no error message, no stderr and no request to another host. A fourth test opens a chapter in the full in-browser
-JupyterLab (``live/lab/``) and runs all its cells. Screenshots before and after the slider move go
+the figure changed, with no error message, no stderr and no request to another host; and that Python
+outlives a page. The chapters in the full in-browser JupyterLab (``live/lab/``), each opened from
+its "Run this chapter live" link, are ``tests/test_browser_live_chapters.py``'s. Screenshots before and after the slider move go
 to ``test-artifacts/screenshots/``. Every wait is on a condition, bounded by a timeout.
 
 Without a live part in the build (``BOOK_LIVE=0``) the tests are skipped locally and fail in CI.
@@ -17,12 +18,11 @@ import contextlib
 import os
 import pathlib
 import re
-import urllib.parse
 
 import pytest
 
-from browser_helpers import (FIND_NB, NETWORK_OFF_ARGS, ROOT, RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser,
-                             chromium_contexts, screenshot_path, serve, unavailable)
+from browser_helpers import (NETWORK_OFF_ARGS, ROOT, OfflineBrowser, chromium_contexts, screenshot_path, serve,
+                             unavailable)
 
 pytestmark = pytest.mark.browser
 
@@ -32,7 +32,6 @@ LIVE = BUILD / "live"
 #: Bounded waits (ms) on a loaded 2-core machine: a cold start downloads and starts Python.
 LIVE_READY_MS = 300_000
 FIGURE_CHANGE_MS = 60_000
-RUN_ALL_MS = 600_000
 
 #: Stderr texts allowed in an explorer's output: none. (The site's matplotlib wheel carries its font
 #: list, so matplotlib's notice "building the font cache" would mean the repacking went wrong.)
@@ -44,8 +43,6 @@ HARMLESS_STDERR: tuple[str, ...] = ()
 EXPLORER_CHAPTERS = ["03_2_double_pendulum", "03_5_heavy_symmetric_top", "02_6_euler_equations",
                      "03_0_central_forces", "03_2b_canonical_theory", "03_6_stability_of_motion",
                      "03_7_rolling_without_slipping", "02_3d_your_own_system"]
-#: The chapter run cell by cell in the in-browser JupyterLab.
-LAB_CHAPTER = "02_5_inertia_tensor"
 
 
 @pytest.fixture(scope="module")
@@ -58,16 +55,13 @@ def site():
 
 @contextlib.contextmanager
 def offline_browsers():
-    """Two headless Chromiums from one Playwright (one per thread is allowed), each with a fresh
-    profile and every request off 127.0.0.1 refused and recorded (:class:`OfflineBrowser`):
-
-    * ``blocked``: service workers blocked, as in ``browser_helpers.offline_browser`` (the explorers);
-    * ``with_sw``: JupyterLite may register its service worker (the in-browser JupyterLab gives the
-      kernel its files through it); since a service worker's own requests may bypass the request
-      filter, the network is also switched off in the browser itself (:data:`NETWORK_OFF_ARGS`).
+    """A headless Chromium with a fresh profile, service workers blocked and every request off
+    127.0.0.1 refused and recorded (:class:`OfflineBrowser`), the network also switched off in the
+    browser itself (:data:`NETWORK_OFF_ARGS`): ``{"blocked": browser}``. The in-browser JupyterLab,
+    which needs its service worker, is run by ``tests/test_browser_live_chapters.py``.
     """
-    with chromium_contexts(("block", "allow"), extra_args=NETWORK_OFF_ARGS) as (blocked, with_sw):
-        yield {"blocked": OfflineBrowser(blocked), "with_sw": OfflineBrowser(with_sw)}
+    with chromium_contexts(("block",), extra_args=NETWORK_OFF_ARGS) as (blocked,):
+        yield {"blocked": OfflineBrowser(blocked)}
 
 
 @pytest.fixture(scope="module")
@@ -235,21 +229,25 @@ def test_python_outlives_a_page(browsers, site):
 
 
 # --------------------------------------------------------------------------- the full JupyterLab
-NOTEBOOK_READY_JS = """(path) => {
-  const nb = window.findTestNotebook && window.findTestNotebook(path);
-  if (!nb || !nb.context.isReady) return false;
-  const kernel = nb.sessionContext.session && nb.sessionContext.session.kernel;
-  // A JupyterLite kernel reports its status only once it has started: connected is enough here,
-  // the cells queue until it is ready.
-  return !!kernel && kernel.connectionStatus === 'connected' && nb.content.widgets.length > 0;
-}"""
-
-
+#: The text of the notebook's first markdown cell as drawn, once it is drawn. The cell is scrolled into
+#: view first: JupyterLab may not draw cells outside the window, and an element that is not drawn has
+#: no innerText of its own (the browser gives its textContent: the hidden editor's source too).
 FIRST_MARKDOWN_JS = """(path) => {
   const nb = window.findTestNotebook(path);
-  const cell = nb.content.widgets.find(c => c.model.type === 'markdown');
-  return cell ? (cell.node.innerText || '') : '';
+  const i = nb.content.widgets.findIndex(c => c.model.type === 'markdown');
+  if (i < 0) return '';
+  nb.content.scrollToItem(i);
+  return nb.content.widgets[i].node.innerText || '';
 }"""
+
+#: True once the first markdown cell is drawn as MyST: the objectives box, not its source.
+MYST_DRAWN_JS = f"""(p) => {{ const t = ({FIRST_MARKDOWN_JS})(p);
+  return t.includes('Learning objectives') && !t.includes(':class:') && !t.includes('```'); }}"""
+
+
+def myst_drawn(text: str | None) -> bool:
+    """The first markdown cell's drawn text (:data:`FIRST_MARKDOWN_JS`) shows MyST rendered."""
+    return bool(text) and "Learning objectives" in text and ":class:" not in text and "```" not in text
 
 
 #: The first numbered equation of a page of the HTML book: its id and its number, "(9.1)".
@@ -276,64 +274,3 @@ EQUATION_JS = """([path, label]) => {
   const ref = Array.from(nb.node.querySelectorAll(`.myst a[href="#${label}"]`)).find(a => !eq.contains(a));
   return {cell: i, number: own ? own.textContent.trim() : eq.innerText, reference: ref ? ref.textContent.trim() : null};
 }"""
-
-
-def test_chapter_runs_in_jupyterlite(browsers, site):
-    """The chapter's "Run this chapter live" link opens it in JupyterLab in the browser; all cells run;
-    the chapter's equations carry the book's numbers there ((9.1), not jupyterlab-myst's own (1))."""
-    path = f"book/{LAB_CHAPTER}.ipynb"
-    found = book_equation(BUILD / "book" / f"{LAB_CHAPTER}.html")
-    assert found, f"book/{LAB_CHAPTER}.html has no numbered equation"
-    label, number = found
-    browser = browsers["with_sw"]
-    refused_before = len(browser.refused)
-    with browser.page(width=1400, height=1000) as (page, errors):
-        page.add_init_script(FIND_NB)
-        page.goto(f"{site}/book/{LAB_CHAPTER}.html", wait_until="load")
-        link = page.locator("a.book-live-button").first
-        href = link.get_attribute("href")
-        assert href and urllib.parse.parse_qs(urllib.parse.urlsplit(href).query).get("path") == [path], href
-        with page.context.expect_page() as new_page:
-            link.click()
-        lab = new_page.value
-        lab.add_init_script(FIND_NB)
-        lab.set_default_timeout(LIVE_READY_MS)
-        lab_errors, console = [], []
-        lab.on("pageerror", lambda exc: lab_errors.append(f"pageerror: {exc}"))
-        lab.on("console", lambda m: console.append(m.text))
-        lab.on("console", lambda m: lab_errors.append(f"console.error: {m.text}") if m.type == "error" else None)
-        try:
-            lab.wait_for_load_state("load")
-            if not lab.evaluate("() => typeof window.findTestNotebook === 'function'"):
-                lab.evaluate(FIND_NB)
-            lab.wait_for_function(NOTEBOOK_READY_JS, arg=path, timeout=LIVE_READY_MS, polling=500)
-            lab.evaluate(RUN_ALL_JS, path)
-            lab.wait_for_function(f"(p) => ({RUN_STATE_JS})(p).done", arg=path, timeout=RUN_ALL_MS, polling=500)
-            state = lab.evaluate(RUN_STATE_JS, path)
-            # jupyterlab-myst renders a markdown cell asynchronously, after the run may be done: wait
-            # for the rendered form (a loaded machine once read the cell while it still showed its source)
-            from playwright.sync_api import TimeoutError as PlaywrightTimeout
-
-            try:
-                lab.wait_for_function(f"(p) => {{ const t = ({FIRST_MARKDOWN_JS})(p); "
-                                      f"return t.includes('Learning objectives') && !t.includes(':class:'); }}",
-                                      arg=path, timeout=60_000, polling=500)
-            except PlaywrightTimeout:
-                pass                              # the assertions below say what it shows instead
-            first_markdown = lab.evaluate(FIRST_MARKDOWN_JS, path)
-            lab.wait_for_function(f"(a) => !!({EQUATION_JS})(a).number", arg=[path, label], timeout=60_000, polling=500)
-            equation = lab.evaluate(EQUATION_JS, [path, label])
-            lab.screenshot(path=str(screenshot_path(f"live_lab_{LAB_CHAPTER}")))
-        finally:
-            lab.close()
-        refused = browser.refused[refused_before:]
-    assert state["errors"] == [], f"{path} in JupyterLite: {state['errors']}"
-    assert state["pending"] == 0 and state["cells"] > 0, state
-    assert refused == [], f"requests off 127.0.0.1: {refused}"
-    assert not page_errors(errors + lab_errors, console), errors + lab_errors
-    # MyST is rendered (jupyterlab-myst), as in the book: the objectives box, not its source
-    assert "Learning objectives" in first_markdown, first_markdown[:400]
-    assert ":class:" not in first_markdown and "```" not in first_markdown, first_markdown[:400]
-    # the book's numbers: the chapter's first labelled equation, and a reference to it, read (9.1)
-    assert equation["number"] == number, (label, number, equation)
-    assert equation["reference"] in (None, number), (label, number, equation)

@@ -143,6 +143,21 @@ def test_taylors_first_period_doubling():
     assert g1f == pytest.approx(g1, abs=2e-7)
 
 
+def test_the_threshold_lies_within_half_tol_of_the_multipliers_crossing():
+    """Brent's method keeps a bracket: the critical multiplier is above -1 just below the result
+    minus tol/2 and below -1 just above the result plus tol/2 (its slope here is about -40 per unit
+    gamma, so 0.6 tol moves it by 2e-4, far above its finite-difference error)."""
+    pendulum, tol = DrivenDampedPendulum(), 1e-5
+    g1 = doubling_threshold(pendulum, 1, (1.06, 1.07), tol=tol)
+
+    def critical(gamma):
+        p = pendulum.with_gamma(gamma)
+        y = periodic_orbit(p, p.stroboscopic((-np.pi / 2, 0.0), 300, 1)[:, 0], p.period)
+        return float(np.min(floquet_multipliers(p, y, p.period).real))
+
+    assert critical(g1 - 0.6 * tol) > -1 > critical(g1 + 0.6 * tol)
+
+
 def test_second_doubling_and_the_orbit_below_it():
     g2 = doubling_threshold(DrivenDampedPendulum(), 2, (1.075, 1.0805), tol=1e-7)
     assert g2 == pytest.approx(1.0793139, abs=1e-6)
