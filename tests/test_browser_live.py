@@ -4,10 +4,11 @@ The HTML book (``_build/html``, built by ``.ci/run`` just before pytest, live pa
 ``BOOK_HTML=/path/to/html``) is served from 127.0.0.1. For each chapter of :data:`EXPLORER_CHAPTERS`
 the test clicks the explorer's "Run this explorer live" button, waits for the working explorer (the
 lean runner: Pyodide in a Web Worker, HTML controls in the page), moves a slider and checks that
-the figure changed, with no error message, no stderr and no request to another host; and that Python
-outlives a page. The chapters in the full in-browser JupyterLab (``live/lab/``), each opened from
-its "Run this chapter live" link, are ``tests/test_browser_live_chapters.py``'s. Screenshots before and after the slider move go
-to ``test-artifacts/screenshots/``. Every wait is on a condition, bounded by a timeout.
+the figure changed, with no error message, no stderr and no request to another host; and that
+Python outlives a page. The chapters in the full in-browser JupyterLab (``live/lab/``), each
+opened from its "Run this chapter live" link, are run by ``tests/test_browser_live_chapters.py``.
+Screenshots before and after the slider move go to ``test-artifacts/screenshots/``. Every wait is
+on a condition, bounded by a timeout.
 
 Without a live part in the build (``BOOK_LIVE=0``) the tests are skipped locally and fail in CI.
 """
