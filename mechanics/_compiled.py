@@ -61,6 +61,7 @@ __all__ = [
     "rhs_signature",
     "compile_rhs",
     "dop853",
+    "dop853_floats",
     "gauss_legendre",
     "gauss_legendre_tableau",
     "cse_lines",
@@ -553,6 +554,227 @@ def dop853(f, t0, t_bound, y0, t_eval=None, *, rtol=1e-10, atol=1e-12, max_step=
     return ts.copy(), np.ascontiguousarray(ys.T), int(nfev), int(status)
 
 
+# ------------------------------------------------------------- DOP853 on Python floats ------
+# The tables as Python floats, each row without its zeros (adding 0.0 * K changes no finite sum).
+_A_ROWS = [[(j, float(_A[s, j])) for j in range(s) if _A[s, j] != 0.0] for s in range(_N_STAGES)]
+_B_ROW = [(j, float(_B[j])) for j in range(_N_STAGES) if _B[j] != 0.0]
+_C_LIST = [float(c) for c in _C]
+_E5_ROW = [(j, float(_E5[j])) for j in range(_N_STAGES + 1) if _E5[j] != 0.0]
+_E3_ROW = [(j, float(_E3[j])) for j in range(_N_STAGES + 1) if _E3[j] != 0.0]
+_A_EXTRA_ROWS = [[(j, float(_A_EXTRA[r, j])) for j in range(_N_STAGES + 1 + r) if _A_EXTRA[r, j] != 0.0]
+                 for r in range(_N_EXT - _N_STAGES - 1)]
+_C_EXTRA_LIST = [float(c) for c in _C_EXTRA]
+_D_ROWS = [[(j, float(_D[r, j])) for j in range(_N_EXT) if _D[r, j] != 0.0] for r in range(_N_POW - 3)]
+
+
+def _combine(K, row, n):
+    """``sum_j K[j] * a_j`` over ``row = [(j, a_j), ...]`` componentwise, j ascending (lists of floats)."""
+    acc = [0.0] * n
+    for j, a in row:
+        acc = [x + k * a for x, k in zip(acc, K[j])]
+    return acc
+
+
+def _rms_list(x):
+    s = 0.0
+    for v in x:
+        s += v * v
+    return math.sqrt(s / len(x))
+
+
+def _dop853_floats(f, t0, t_bound, y0, t_eval, rtol, atol, max_step, max_steps, p):
+    """:func:`_dop853_py` on Python floats and lists: the same operations in the same order.
+
+    For CPython without numba (Pyodide), where :func:`_dop853_py` indexes numpy arrays element by
+    element (slow) and :func:`scipy.integrate.solve_ivp` pays numpy's call overhead on every one of
+    the ~16 right-hand-side calls of a step. ``f(t, y, out, p)`` takes lists (the generated code's
+    plain form, :meth:`mechanics._codegen.GeneratedCode.plain`); ``y0``, ``t_eval`` (empty: every
+    step) and ``p`` are lists of floats. Returns ``(ts, ys, nfev, status)``, lists (``ys`` one
+    state per time). An exception of ``f`` propagates.
+    """
+    n = len(y0)
+    direction = 1.0 if t_bound >= t0 else -1.0
+    error_exponent = -1.0 / 8.0  # error estimator order 7
+    K = [[0.0] * n for _ in range(_N_EXT)]
+    y = list(y0)
+    nfev = 0
+    dense = len(t_eval) > 0
+    ts, ys = [], []
+    if not dense:
+        ts.append(t0)
+        ys.append(list(y))
+    i_eval = 0
+    n_eval = len(t_eval)
+    isfinite = math.isfinite
+
+    t = t0
+    f0 = [0.0] * n
+    f(t, y, f0, p)
+    nfev += 1
+    if not all(isfinite(v) for v in f0):
+        return ts, ys, nfev, STATUS_NONFINITE
+
+    # ---- initial step (scipy.integrate._ivp.common.select_initial_step) ----
+    interval_length = abs(t_bound - t0)
+    scale = [atol + abs(v) * rtol for v in y]
+    d0 = _rms_list([v / sc for v, sc in zip(y, scale)])
+    d1 = _rms_list([v / sc for v, sc in zip(f0, scale)])
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, interval_length)
+    y_new = [v + h0 * direction * fv for v, fv in zip(y, f0)]
+    f(t0 + h0 * direction, y_new, K[1], p)
+    nfev += 1
+    d2 = _rms_list([(k1 - fv) / sc for k1, fv, sc in zip(K[1], f0, scale)]) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    h_abs = min(100 * h0, h1, interval_length, max_step)
+
+    n_steps = 0
+    while direction * (t - t_bound) < 0:
+        if n_steps >= max_steps:
+            return ts, ys, nfev, STATUS_MAX_STEPS
+        min_step = 10 * abs(math.nextafter(t, direction * math.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        step_accepted = False
+        step_rejected = False
+        h = 0.0
+        t_new = t
+        K[0] = f0
+        while not step_accepted:
+            if h_abs < min_step:
+                return ts, ys, nfev, STATUS_STEP_TOO_SMALL
+            h = h_abs * direction
+            t_new = t + h
+            if direction * (t_new - t_bound) > 0:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = abs(h)
+            # ---- rk_step ----
+            for s in range(1, _N_STAGES):
+                acc = _combine(K, _A_ROWS[s], n)
+                f(t + _C_LIST[s] * h, [v + a * h for v, a in zip(y, acc)], K[s], p)
+            acc = _combine(K, _B_ROW, n)
+            y_new = [v + h * a for v, a in zip(y, acc)]
+            f(t + h, y_new, K[_N_STAGES], p)
+            nfev += _N_STAGES
+            # ---- error norm (DOP853._estimate_error_norm) ----
+            a5s = _combine(K, _E5_ROW, n)
+            a3s = _combine(K, _E3_ROW, n)
+            e5 = 0.0
+            e3 = 0.0
+            finite = True
+            k_last = K[_N_STAGES]
+            for i in range(n):
+                sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                a5 = a5s[i] / sc
+                a3 = a3s[i] / sc
+                e5 += a5 * a5
+                e3 += a3 * a3
+                if not (isfinite(y_new[i]) and isfinite(k_last[i])):
+                    finite = False
+            if e5 == 0.0 and e3 == 0.0:
+                error_norm = 0.0
+            else:
+                error_norm = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            if not finite or not isfinite(error_norm):
+                error_norm = math.inf
+            if error_norm < 1:
+                if error_norm == 0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm ** error_exponent)
+                if step_rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                step_accepted = True
+            else:
+                if not isfinite(error_norm):
+                    h_abs *= _MIN_FACTOR
+                else:
+                    h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** error_exponent)
+                step_rejected = True
+        n_steps += 1
+        t_old = t
+        # ---- output ----
+        if not dense:
+            ts.append(t_new)
+            ys.append(y_new)
+        else:
+            j_end = i_eval
+            while j_end < n_eval and direction * (t_eval[j_end] - t_new) <= 0:
+                j_end += 1
+            if j_end > i_eval:
+                # extra stages for the dense output (DOP853._dense_output_impl)
+                for r, row in enumerate(_A_EXTRA_ROWS):
+                    acc = _combine(K, row, n)
+                    f(t_old + _C_EXTRA_LIST[r] * h, [v + a * h for v, a in zip(y, acc)], K[_N_STAGES + 1 + r], p)
+                nfev += _N_EXT - _N_STAGES - 1
+                dy = [b - a for a, b in zip(y, y_new)]
+                F = [dy, [h * k0 - d for k0, d in zip(K[0], dy)],
+                     [2 * d - h * (k12 + k0) for d, k12, k0 in zip(dy, K[_N_STAGES], K[0])]]
+                F += [[h * a for a in _combine(K, row, n)] for row in _D_ROWS]
+                F_rev = F[::-1]
+                for k in range(i_eval, j_end):
+                    x = (t_eval[k] - t_old) / h
+                    one_x = 1 - x
+                    state = []
+                    for i in range(n):
+                        v = 0.0
+                        for r in range(_N_POW):
+                            v += F_rev[r][i]
+                            if r % 2 == 0:
+                                v *= x
+                            else:
+                                v *= one_x
+                        state.append(v + y[i])
+                    ts.append(t_eval[k])
+                    ys.append(state)
+                i_eval = j_end
+        # ---- advance ----
+        t = t_new
+        y = y_new
+        f0 = list(K[_N_STAGES])
+    return ts, ys, nfev, STATUS_OK
+
+
+def dop853_floats(f, t0, t_bound, y0, t_eval=None, *, rtol=1e-10, atol=1e-12, max_step=np.inf,
+                  max_steps=10_000_000, p=None):
+    """DOP853 (scipy's algorithm, the compiled kernel's operations) in plain Python, on floats.
+
+    The integrator of :func:`~mechanics.simulate` without numba (Pyodide) for a right-hand side
+    whose generated code runs as plain Python: ``f(t, y, out, p)`` on lists of floats. The same
+    contract as :func:`dop853`: returns ``(t, y, nfev, status)`` with ``y`` of shape ``(n, N)``
+    (numpy arrays) and ``status`` 0 on success, 1 if the step became too small, 2 for non-finite
+    values, 3 if ``max_steps`` steps did not reach ``t_bound``. An exception of ``f`` propagates.
+
+    Examples
+    --------
+    ``x'' = -x`` from ``(1, 0)`` for one period:
+
+    >>> import math
+    >>> def f(t, y, out, p):
+    ...     out[0] = y[1]
+    ...     out[1] = -y[0]
+    >>> t, y, nfev, status = dop853_floats(f, 0.0, 2 * math.pi, [1.0, 0.0], [math.pi, 2 * math.pi])
+    >>> status, [round(float(v), 9) for v in y[0]]
+    (0, [-1.0, 1.0])
+    """
+    te = [] if t_eval is None else [float(v) for v in np.asarray(t_eval, dtype=float).ravel()]
+    y0 = [float(v) for v in np.asarray(y0, dtype=float).ravel()]
+    ts, ys, nfev, status = _dop853_floats(f, float(t0), float(t_bound), y0, te, float(rtol), float(atol),
+                                          float(max_step), int(max_steps), [float(v) for v in _p(p)])
+    y_out = np.array(ys, dtype=float).reshape(len(ys), len(y0)).T.copy()
+    return np.array(ts, dtype=float), y_out, int(nfev), int(status)
+
+
 # ========================================================================= Gauss-Legendre ==
 _SQ15 = math.sqrt(15.0)
 _GL_C = np.array([0.5 - _SQ15 / 10, 0.5, 0.5 + _SQ15 / 10])
@@ -857,6 +1079,25 @@ class CompiledRHS:
             return None
         out = np.asarray(out, dtype=float)
         return out if np.all(np.isfinite(out)) else None
+
+    def plain_kernel(self, y0):
+        """``(f, p)``: the generated code as plain Python on lists, and its parameters as a list.
+
+        What :func:`~mechanics.simulate` integrates with :func:`dop853_floats` where the generated
+        code runs as plain Python (:data:`PLAIN_PYTHON_RHS` and numba off). ``None`` otherwise, for
+        a hand-written kernel, or before a call has checked the state shape of ``y0`` (the first
+        call of a shape goes to the reference, which raises its own errors).
+        """
+        if self._code_factory is None or not PLAIN_PYTHON_RHS or numba_enabled():
+            return None
+        if self._plain is None:
+            try:
+                self._plain = self._plain_function()
+            except Exception:
+                self._plain = False
+        if not self._plain or self._shape != np.shape(y0):
+            return None
+        return self._plain, self.params.tolist()
 
     def _build_now(self):
         with self._lock:

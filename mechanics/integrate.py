@@ -18,7 +18,8 @@ from typing import Callable
 
 import numpy as np
 
-from ._compiled import dop853 as _dop853, gauss_legendre as _gauss_legendre, map_states as _map_states
+from ._compiled import dop853 as _dop853, dop853_floats as _dop853_floats, gauss_legendre as _gauss_legendre
+from ._compiled import map_states as _map_states
 from ._compiled import numba_enabled as _numba_enabled, python_rhs as _python_rhs
 from ._compiled import simulation_running as _simulation_running
 from ._compiled import gauss_legendre_tableau
@@ -446,6 +447,20 @@ def _simulate_dop853_or_scipy(rhs, y0, t_span, t_eval, method, rtol, atol, max_s
             if traj is not None:
                 return traj
         # failure: rerun the reference path, which raises the reference error
+    elif events is None and method == "DOP853":
+        plain = _plain_float_rhs(rhs, y0)
+        if plain is not None:    # no numba (Pyodide): the kernel's algorithm on Python floats
+            f, p = plain
+            if rtol < 100 * _EPS:
+                rtol = 100 * _EPS
+            try:
+                t_out, y_out, nfev, status = _dop853_floats(f, t_span[0], t_span[1], y0, t_eval, rtol=rtol,
+                                                            atol=atol, max_step=max_step, p=p)
+            except (ArithmeticError, ValueError, TypeError, IndexError):   # e.g. a singular mass matrix
+                status = -1
+            if status == 0 and np.all(np.isfinite(y_out)):
+                return Trajectory(t=t_out, y=y_out, nfev=nfev, method=method, info={"compiled": False})
+            # failure: the reference path below raises the reference error
     from scipy.integrate import solve_ivp
 
     sol = solve_ivp(rhs, t_span, y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
@@ -475,6 +490,22 @@ def _check_initial_rate(rhs, t0, y0):
     if not np.all(np.isfinite(dy)):
         raise ValueError(f"rhs(t0, y0) is not finite (NaN or inf) at t0 = {t0:g}: y0 = {y0} is a "
                          "singular point of the equations")
+
+
+def _plain_float_rhs(rhs, y0):
+    """``(f, p)`` for :func:`mechanics._compiled.dop853_floats`, or ``None`` (then scipy integrates).
+
+    Only where the generated code runs as plain Python instead of numba (Pyodide; see
+    :data:`mechanics._compiled.PLAIN_PYTHON_RHS`), for a right-hand side that carries it
+    (:meth:`mechanics._compiled.CompiledRHS.plain_kernel`).
+    """
+    if not _compiled.PLAIN_PYTHON_RHS or _numba_enabled():
+        return None
+    get = getattr(rhs, "plain_kernel", None)
+    try:
+        return get(y0) if get is not None else None
+    except Exception:  # a broken helper must not break the reference path
+        return None
 
 
 def _params(rhs):

@@ -434,6 +434,59 @@ def test_without_numba_package_systems_run_their_generated_code_as_plain_python(
     np.testing.assert_allclose(b.y[:, -1], a.y[:, -1], rtol=0, atol=1e-8)
 
 
+def test_dop853_on_floats_is_the_kernels_algorithm_bit_for_bit():
+    """dop853_floats (the integrator without numba) makes the compiled kernel's operations in the
+    same order: its results equal the kernel's plain Python function's bit for bit, with and
+    without t_eval, forwards and backwards, on a chaotic double-pendulum orbit."""
+    from mechanics.pendulums import double_pendulum_lagrangian
+
+    N = double_pendulum_lagrangian().to_numeric({"m1": 1.0, "m2": 1.3, "l1": 1.0, "l2": 0.8, "g": 9.8})
+    f, p = N.rhs.code.plain(), np.asarray(N.rhs.params, dtype=float)
+    y0 = np.array([3 * np.pi / 4, np.pi / 2, 4.4, 4.4])
+    for t0, t1, t_eval in ((0.0, 8.0, np.linspace(0.0, 8.0, 801)), (0.0, 3.0, None),
+                           (3.0, 0.0, np.array([2.5, 1.0, 0.0])), (0.0, 2.0, np.array([2.0]))):
+        te = np.empty(0) if t_eval is None else t_eval
+        ts_k, ys_k, nfev_k, status_k = _compiled._dop853_py(f, t0, t1, y0.copy(), te, 1e-10, 1e-12, np.inf,
+                                                            10_000_000, p)
+        ts, ys, nfev, status = _compiled.dop853_floats(f, t0, t1, y0, t_eval, rtol=1e-10, atol=1e-12, p=p)
+        assert status == status_k == 0 and nfev == nfev_k
+        np.testing.assert_array_equal(ts, ts_k)
+        np.testing.assert_array_equal(ys, ys_k.T)
+    # max_steps and a right-hand side that turns non-finite end as the kernel's do
+    assert _compiled.dop853_floats(f, 0.0, 8.0, y0, max_steps=3, p=p)[3] == _compiled.STATUS_MAX_STEPS
+
+    def blows_up(t, y, out, p):
+        out[0] = 1.0 / (1.0 - t) if t < 1.0 else float("inf")
+
+    assert _compiled.dop853_floats(blows_up, 0.0, 2.0, [0.0])[3] != _compiled.STATUS_OK
+
+
+def test_without_numba_simulate_integrates_generated_code_on_floats(monkeypatch):
+    """The browser's path (monkeypatched here): simulate runs dop853_floats on the generated code,
+    with the result of calling it directly, within the tolerance of solve_ivp's DOP853; a chart
+    singularity still raises the reference path's error."""
+    from mechanics import DoublePendulum
+
+    monkeypatch.setattr(_compiled, "PLAIN_PYTHON_RHS", True)
+    monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")
+    pend = DoublePendulum(g=9.8)
+    y0, t_eval = np.array([0.3, -0.2, 0.0, 0.1]), np.linspace(0.0, 5.0, 51)
+    traj = pend.simulate(y0, (0.0, 5.0), t_eval=t_eval)
+    assert traj.info["compiled"] is False
+    f, p = pend.rhs.plain_kernel(y0)
+    ts, ys, nfev, status = _compiled.dop853_floats(f, 0.0, 5.0, y0, t_eval, rtol=1e-10, atol=1e-12, p=p)
+    np.testing.assert_array_equal(traj.y, ys)
+    assert traj.nfev == nfev
+    ref = solve_ivp(pend.rhs.reference, (0.0, 5.0), y0, method="DOP853", t_eval=t_eval, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(traj.y, ref.y, rtol=0, atol=1e-8)
+    t = sp.Symbol("t")
+    th, ph = sp.Function("theta")(t), sp.Function("phi")(t)
+    chart = LagrangianSystem((th.diff(t) ** 2 + sp.sin(th) ** 2 * ph.diff(t) ** 2) / 2 + sp.cos(th), [th, ph],
+                             t).to_numeric()
+    with pytest.raises((ValueError, IntegrationError)):
+        chart.simulate([0.0, 0.0, 1.0, 0.0], (0.0, 1.0))
+
+
 # --------------------------------------------------------------------------- public/private
 def test_no_module_imports_a_private_scipy_module():
     import re
