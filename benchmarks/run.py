@@ -22,7 +22,11 @@ Figures (issue 6):
    (blitted, as the book runs them), side by side with the same moves redrawn in full;
 4. the structure-preserving integrator: 10^5 Gauss-Legendre steps, energy error;
 5. cold start: a fresh interpreter importing the package and running figure 1 once, with
-   the compiled code cached on disk and with an empty cache (everything compiled).
+   the compiled code cached on disk and with an empty cache (everything compiled);
+6. without numba (the live book's path, in a subprocess with ``MECHANICS_DISABLE_NUMBA=1`` and
+   ``MECHANICS_PLAIN_RHS=1``): one double-pendulum trajectory, 50 s with 5001 samples, as
+   ``simulate`` integrates it there (``dop853_floats``: the compiled kernel's DOP853 on Python
+   floats) versus ``solve_ivp(method="DOP853")`` on the same right-hand side (the path before).
 
 Notebook execution times are measured separately: ``python benchmarks/notebook_times.py``.
 """
@@ -350,11 +354,52 @@ def bench_cold(results):
         notes=f"with an empty cache (all kernels compiled, as on a fresh CI machine): {empty:.1f} s"))
 
 
+PLAIN = r"""
+import json, sys, time
+import numpy as np
+from scipy.integrate import solve_ivp
+from mechanics import DoublePendulum, _compiled
+assert not _compiled.numba_enabled() and _compiled.PLAIN_PYTHON_RHS
+repeat = int(sys.argv[1])
+pend = DoublePendulum(g=9.8)
+y0, t = np.array([3 * np.pi / 4, np.pi / 2, 4.4, 4.4]), np.linspace(0.0, 50.0, 5001)
+def fast():
+    return pend.simulate(y0, (0.0, 50.0), t_eval=t)
+def scipy_path():
+    return solve_ivp(pend.rhs, (0.0, 50.0), y0, method="DOP853", t_eval=t, rtol=1e-10, atol=1e-12)
+def median(fn):
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter(); fn(); times.append(time.perf_counter() - t0)
+    return sorted(times)[len(times) // 2]
+a, b = fast(), scipy_path()
+short = [pend.simulate(y0, (0.0, 5.0), t_eval=t[:501]).y, solve_ivp(pend.rhs, (0.0, 5.0), y0, method="DOP853",
+         t_eval=t[:501], rtol=1e-10, atol=1e-12).y]
+print(json.dumps(dict(fast=median(fast), scipy=median(scipy_path), nfev=[a.nfev, int(b.nfev)],
+                      diff_5s=float(np.max(np.abs(short[0] - short[1]))))))
+"""
+
+
+def bench_plain(results, repeat):
+    env = dict(os.environ, MECHANICS_DISABLE_NUMBA="1", MECHANICS_PLAIN_RHS="1")
+    out = subprocess.run([sys.executable, "-c", PLAIN, str(repeat)], cwd=ROOT, env=env, capture_output=True,
+                         text=True, check=True)
+    r = json.loads(out.stdout.strip().splitlines()[-1])
+    results.append(dict(
+        name="without numba: double-pendulum trajectory, 50 s, 5001 samples (simulate: dop853_floats)",
+        figure=r["fast"], baseline=r["scipy"], unit="s", ratio=r["scipy"] / r["fast"], target=">= 1.5x",
+        baseline_name="solve_ivp(method='DOP853') on the same right-hand side, rtol 1e-10, atol 1e-12",
+        notes=f"right-hand-side calls {r['nfev'][0]} and {r['nfev'][1]}; largest difference over the first 5 s "
+              f"(before the orbits part): {r['diff_5s']:.1e} rad"))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 x 100 flip map and fewer repeats")
     ap.add_argument("--skip-cold", action="store_true", help="skip the cold-start subprocesses")
-    ap.add_argument("--only", choices=["single", "flip", "explorer", "explorers", "long", "cold"], action="append",
+    ap.add_argument("--only", choices=["single", "flip", "explorer", "explorers", "long", "cold", "plain"],
+                    action="append",
                     help="run only these figures (repeatable)")
     args = ap.parse_args(argv)
     if not _compiled.numba_enabled():
@@ -366,12 +411,13 @@ def main(argv=None):
              ("flip-time map", lambda: bench_flip(results, 100 if args.quick else 200, 10.0)),
              ("explorer", lambda: bench_widget(results, 5 if args.quick else 11)),
              ("explorers", lambda: bench_explorers(results, 2 if args.quick else 3)),
-             ("long run", lambda: bench_long_run(results))]
+             ("long run", lambda: bench_long_run(results)),
+             ("without numba", lambda: bench_plain(results, repeat))]
     if not args.skip_cold:
         steps.append(("cold start", lambda: bench_cold(results)))
     if args.only:
         keys = {"single": "single trajectory", "flip": "flip-time map", "explorer": "explorer",
-                "explorers": "explorers", "long": "long run", "cold": "cold start"}
+                "explorers": "explorers", "long": "long run", "cold": "cold start", "plain": "without numba"}
         wanted = {keys[k] for k in args.only}
         steps = [(label, step) for label, step in steps if label in wanted]
     for label, step in steps:
