@@ -1005,10 +1005,15 @@ class CompiledRHS:
     code : callable, optional
         ``code() -> GeneratedCode``: the system's generated code (shared by every parameter set
         and every system with the same equations). Used instead of ``build``.
+    plain_lists : callable, optional
+        ``plain_lists() -> f(t, y, out, p)`` (or ``None``): the hand-written kernel as plain Python
+        that also runs on lists of floats (indexing and ``math`` only), for :meth:`plain_kernel`
+        (generated code has that form already).
     """
 
     def __init__(self, reference: Callable, build: Callable | None = None, canonical: Callable | None = None,
-                 params=None, background: bool = False, code: Callable | None = None):
+                 params=None, background: bool = False, code: Callable | None = None,
+                 plain_lists: Callable | None = None):
         if build is None and code is None:
             raise ValueError("CompiledRHS needs build or code")
         self.reference = reference
@@ -1027,6 +1032,8 @@ class CompiledRHS:
         self.compiled_calls = 0
         self._build_time = None
         self._plain = None        # the generated code as plain Python (PLAIN_PYTHON_RHS)
+        self._plain_lists = plain_lists
+        self._lists_fn = None     # f(t, y, out, p) on lists (plain_kernel), False if there is none
         self._shape = None        # state shape the reference accepted
 
     # -- the shared generated code -------------------------------------------------------------
@@ -1081,23 +1088,33 @@ class CompiledRHS:
         return out if np.all(np.isfinite(out)) else None
 
     def plain_kernel(self, y0):
-        """``(f, p)``: the generated code as plain Python on lists, and its parameters as a list.
+        """``(f, p)``: the right-hand side as plain Python on lists of floats, and its parameters as a list.
 
-        What :func:`~mechanics.simulate` integrates with :func:`dop853_floats` where the generated
-        code runs as plain Python (:data:`PLAIN_PYTHON_RHS` and numba off). ``None`` otherwise, for
-        a hand-written kernel, or before a call has checked the state shape of ``y0`` (the first
-        call of a shape goes to the reference, which raises its own errors).
+        What :func:`~mechanics.simulate` integrates with :func:`dop853_floats` where nothing is
+        compiled (:data:`PLAIN_PYTHON_RHS` and numba off): the generated code, or the hand-written
+        kernel given as ``plain_lists``. ``None`` otherwise, or (generated code) before a call has
+        checked the state shape of ``y0`` (the first call of a shape goes to the reference, which
+        raises its own errors).
         """
-        if self._code_factory is None or not PLAIN_PYTHON_RHS or numba_enabled():
+        if not PLAIN_PYTHON_RHS or numba_enabled():
             return None
-        if self._plain is None:
+        if self._code_factory is not None and self._shape != np.shape(y0):
+            return None
+        f = self.list_function()
+        return None if f is None else (f, self.params.tolist())
+
+    def list_function(self):
+        """``f(t, y, out, p)`` as plain Python on lists of floats (see :meth:`plain_kernel`), or ``None``."""
+        if self._lists_fn is None:
             try:
-                self._plain = self._plain_function()
+                if self._code_factory is not None:
+                    f = self.code.plain()
+                else:
+                    f = self._plain_lists() if self._plain_lists is not None else None
             except Exception:
-                self._plain = False
-        if not self._plain or self._shape != np.shape(y0):
-            return None
-        return self._plain, self.params.tolist()
+                f = None
+            self._lists_fn = f if f is not None else False
+        return self._lists_fn or None
 
     def _build_now(self):
         with self._lock:

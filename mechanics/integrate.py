@@ -763,4 +763,17 @@ def stacked_rhs(rhs: Callable, copies: int, n: int) -> "_compiled.CompiledRHS":
                 base(t, y[c * n:(c + 1) * n], out[c * n:(c + 1) * n], p)
         return _compiled._numba().njit(_compiled.rhs_signature(), error_model="numpy")(stacked)
 
-    return _compiled.CompiledRHS(reference, build, params=getattr(rhs, "params", None))
+    def plain_lists():   # without numba: the copies of a base that runs on lists (plain_kernel)
+        get = getattr(rhs, "list_function", None)
+        base = get() if get is not None else None
+        if base is None:
+            return None
+
+        def stacked_lists(t, y, out, p):
+            for c in range(copies):
+                part = [0.0] * n
+                base(t, y[c * n:(c + 1) * n], part, p)
+                out[c * n:(c + 1) * n] = part
+        return stacked_lists
+
+    return _compiled.CompiledRHS(reference, build, params=getattr(rhs, "params", None), plain_lists=plain_lists)

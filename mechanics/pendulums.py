@@ -646,7 +646,7 @@ class SphericalPendulum:
             return self.cartesian_rhs(t, s, alpha)
 
         # the same equations compiled once (parameters as arguments), for the compiled integrator
-        rhs = CompiledRHS(reference, _cartesian_kernel, params=[self.g, self.l, alpha])
+        rhs = CompiledRHS(reference, _cartesian_kernel, params=[self.g, self.l, alpha], plain_lists=_cartesian_kernel)
         traj = _simulate(rhs, s0, t_span, t_eval=t_eval, **options)
         y = self.from_cartesian(traj.y, phi_start=y0[1])
         info = dict(traj.info)
@@ -824,7 +824,8 @@ class DrivenDampedPendulum:
     def __init__(self, omega0=TAYLOR_OMEGA0, beta=TAYLOR_BETA, gamma=1.06, omega=TAYLOR_OMEGA):
         self.omega0, self.beta, self.gamma, self.omega = _driven_validate(omega0, beta, gamma, omega)
         from ._compiled import CompiledRHS, driven_pendulum_rhs
-        self._rhs = CompiledRHS(self._rhs_reference, driven_pendulum_rhs, params=self.params)
+        self._rhs = CompiledRHS(self._rhs_reference, driven_pendulum_rhs, params=self.params,
+                                plain_lists=driven_pendulum_rhs)
         self._rhs.state_names = _driven_state_names()
 
     @property
@@ -1168,7 +1169,7 @@ class FoucaultPendulum:
         self.latitude = in_range("latitude", latitude, -np.pi / 2, np.pi / 2)
         self.Omega = finite("Omega", Omega)
         from ._compiled import CompiledRHS, foucault_rhs
-        self._rhs = CompiledRHS(self._rhs_reference, foucault_rhs, params=self.params)
+        self._rhs = CompiledRHS(self._rhs_reference, foucault_rhs, params=self.params, plain_lists=foucault_rhs)
         self._rhs.state_names = {"coordinates": ("x", "y")}
 
     @property

@@ -487,6 +487,44 @@ def test_without_numba_simulate_integrates_generated_code_on_floats(monkeypatch)
         chart.simulate([0.0, 0.0, 1.0, 0.0], (0.0, 1.0))
 
 
+def test_without_numba_hand_written_kernels_and_stacked_copies_also_run_on_floats(monkeypatch):
+    """The driven pendulum's hand-written kernel and stacked copies (Lyapunov pairs, the monodromy's
+    2n + 1 copies) run in dop853_floats on the browser's path: the same numbers as calling it
+    directly, within solve_ivp's tolerance, and Floquet multipliers as with numba."""
+    from mechanics import DrivenDampedPendulum, floquet_multipliers, periodic_orbit
+    from mechanics.integrate import stacked_rhs
+
+    with_numba = None
+    if _compiled.numba_enabled():
+        q = DrivenDampedPendulum(gamma=1.06)
+        y_q = periodic_orbit(q, q.stroboscopic((-np.pi / 2, 0.0), 60, 1)[:, 0], q.period)
+        with_numba = floquet_multipliers(q, y_q, q.period)
+    monkeypatch.setattr(_compiled, "PLAIN_PYTHON_RHS", True)
+    monkeypatch.setenv("MECHANICS_DISABLE_NUMBA", "1")
+    p = DrivenDampedPendulum(gamma=1.06)
+    y0, t_eval = np.array([-np.pi / 2, 0.0]), np.linspace(0.0, 3.0, 31)
+    traj = p.simulate(y0, (0.0, 3.0), t_eval=t_eval)
+    f, params = p.rhs.plain_kernel(y0)
+    ys = _compiled.dop853_floats(f, 0.0, 3.0, y0, t_eval, rtol=1e-10, atol=1e-12, p=params)[1]
+    np.testing.assert_array_equal(traj.y, ys)
+    ref = solve_ivp(p.rhs.reference, (0.0, 3.0), y0, method="DOP853", t_eval=t_eval, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(traj.y, ref.y, rtol=0, atol=1e-8)
+    pair = stacked_rhs(p.rhs, 2, 2)
+    Y0 = np.array([-np.pi / 2, 0.0, -np.pi / 2 + 1e-3, 0.0])
+    assert pair.plain_kernel(Y0) is not None
+    both = simulate(pair, Y0, (0.0, 3.0), t_eval=t_eval)
+    f2, p2 = pair.plain_kernel(Y0)
+    np.testing.assert_array_equal(both.y, _compiled.dop853_floats(f2, 0.0, 3.0, Y0, t_eval, rtol=1e-10, atol=1e-12,
+                                                                  p=p2)[1])
+    np.testing.assert_allclose(both.y[:2], ys, rtol=0, atol=1e-8)   # (steps chosen for both copies together)
+    np.testing.assert_allclose(both.y[2:], simulate(p.rhs.reference, Y0[2:], (0.0, 3.0), t_eval=t_eval).y,
+                               rtol=0, atol=1e-8)
+    if with_numba is not None:
+        y_p = periodic_orbit(p, p.stroboscopic((-np.pi / 2, 0.0), 60, 1)[:, 0], p.period)
+        np.testing.assert_allclose(np.sort_complex(floquet_multipliers(p, y_p, p.period)),
+                                   np.sort_complex(with_numba), rtol=0, atol=1e-7)
+
+
 # --------------------------------------------------------------------------- public/private
 def test_no_module_imports_a_private_scipy_module():
     import re
