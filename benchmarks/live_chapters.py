@@ -43,9 +43,9 @@ import urllib.parse
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from browser_helpers import (FIND_NB, NETWORK_OFF_ARGS, RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser,  # noqa: E402
-                             chromium_contexts, is_local_url, serve)
-from test_browser_live import EQUATION_JS, FIRST_MARKDOWN_JS, MYST_DRAWN_JS, page_errors  # noqa: E402
+from browser_helpers import (EQUATION_JS, FIND_NB, FIRST_MARKDOWN_JS, MYST_DRAWN_JS, NETWORK_OFF_ARGS,  # noqa: E402
+                             RUN_ALL_JS, RUN_STATE_JS, OfflineBrowser, chromium_contexts, is_local_url, serve)
+from test_browser_live import page_errors  # noqa: E402
 
 READY_MS = 300_000
 RUN_ALL_MS = 900_000

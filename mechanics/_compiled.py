@@ -1108,7 +1108,7 @@ class CompiledRHS:
         if self._lists_fn is None:
             try:
                 if self._code_factory is not None:
-                    f = self.code.plain()
+                    f = self._plain_function()          # the generated code's plain form
                 else:
                     f = self._plain_lists() if self._plain_lists is not None else None
             except Exception:

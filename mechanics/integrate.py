@@ -499,9 +499,7 @@ def _plain_float_rhs(rhs, y0):
     :data:`mechanics._compiled.PLAIN_PYTHON_RHS`), for a right-hand side that carries it
     (:meth:`mechanics._compiled.CompiledRHS.plain_kernel`).
     """
-    if not _compiled.PLAIN_PYTHON_RHS or _numba_enabled():
-        return None
-    get = getattr(rhs, "plain_kernel", None)
+    get = getattr(rhs, "plain_kernel", None)    # (None itself where numba runs or PLAIN_PYTHON_RHS is off)
     try:
         return get(y0) if get is not None else None
     except Exception:  # a broken helper must not break the reference path

@@ -16,6 +16,7 @@ import functools
 import http.server
 import os
 import pathlib
+import re
 import shutil
 import tempfile
 import threading
@@ -233,3 +234,51 @@ def serve(directory: pathlib.Path, handler: type = None):
         server.shutdown()
         server.server_close()
         thread.join(timeout=10)
+
+
+# ------------------------------------------------- the in-browser JupyterLab (tests/test_browser_live_chapters.py)
+#: The text of the notebook's first markdown cell as drawn, once it is drawn. The cell is scrolled into
+#: view first: JupyterLab may not draw cells outside the window, and an element that is not drawn has
+#: no innerText of its own (the browser gives its textContent: the hidden editor's source too).
+FIRST_MARKDOWN_JS = """(path) => {
+  const nb = window.findTestNotebook(path);
+  const i = nb.content.widgets.findIndex(c => c.model.type === 'markdown');
+  if (i < 0) return '';
+  nb.content.scrollToItem(i);
+  return nb.content.widgets[i].node.innerText || '';
+}"""
+
+#: True once the first markdown cell is drawn as MyST: the objectives box, not its source.
+MYST_DRAWN_JS = f"""(p) => {{ const t = ({FIRST_MARKDOWN_JS})(p);
+  return t.includes('Learning objectives') && !t.includes(':class:') && !t.includes('```'); }}"""
+
+
+def myst_drawn(text: str | None) -> bool:
+    """The first markdown cell's drawn text (:data:`FIRST_MARKDOWN_JS`) shows MyST rendered."""
+    return bool(text) and "Learning objectives" in text and ":class:" not in text and "```" not in text
+
+
+#: The first numbered equation of a page of the HTML book: its id and its number, "(9.1)".
+BOOK_EQUATION = re.compile(r'id="equation-([^"]+)">\s*<span class="eqno">(\([^<]*\))')
+
+
+def book_equation(html: pathlib.Path) -> tuple[str, str] | None:
+    """The label and number, ("eq-x", "(9.1)"), of the first numbered equation of a built page."""
+    found = BOOK_EQUATION.search(html.read_text(encoding="utf-8")) if html.exists() else None
+    return found.groups() if found else None
+
+#: A labelled equation as jupyterlab-myst renders it (the element with the label's id, its number a
+#: link to itself) and the first reference to it elsewhere in the chapter (an ``{eq}``): their texts.
+#: The cell is scrolled into view first (JupyterLab may not draw cells outside the window).
+EQUATION_JS = """([path, label]) => {
+  const nb = window.findTestNotebook(path);
+  const i = nb.content.widgets.findIndex(c => c.model.type === 'markdown' &&
+      c.model.sharedModel.getSource().toLowerCase().includes('(' + label + ')'));
+  if (i < 0) return {cell: -1};
+  nb.content.scrollToItem(i);
+  const eq = nb.node.querySelector(`.myst [id="${label}"]`);
+  if (!eq) return {cell: i};
+  const own = eq.querySelector(`a[href="#${label}"]`);
+  const ref = Array.from(nb.node.querySelectorAll(`.myst a[href="#${label}"]`)).find(a => !eq.contains(a));
+  return {cell: i, number: own ? own.textContent.trim() : eq.innerText, reference: ref ? ref.textContent.trim() : null};
+}"""

@@ -15,10 +15,8 @@ Without a live part in the build (``BOOK_LIVE=0``) the tests are skipped locally
 
 from __future__ import annotations
 
-import contextlib
 import os
 import pathlib
-import re
 
 import pytest
 
@@ -54,21 +52,15 @@ def site():
         yield base
 
 
-@contextlib.contextmanager
-def offline_browsers():
+@pytest.fixture(scope="module")
+def browser():
     """A headless Chromium with a fresh profile, service workers blocked and every request off
     127.0.0.1 refused and recorded (:class:`OfflineBrowser`), the network also switched off in the
-    browser itself (:data:`NETWORK_OFF_ARGS`): ``{"blocked": browser}``. The in-browser JupyterLab,
-    which needs its service worker, is run by ``tests/test_browser_live_chapters.py``.
+    browser itself (:data:`NETWORK_OFF_ARGS`). The in-browser JupyterLab, which needs its service
+    worker, is run by ``tests/test_browser_live_chapters.py``.
     """
-    with chromium_contexts(("block",), extra_args=NETWORK_OFF_ARGS) as (blocked,):
-        yield {"blocked": OfflineBrowser(blocked)}
-
-
-@pytest.fixture(scope="module")
-def browsers():
-    with offline_browsers() as b:
-        yield b
+    with chromium_contexts(("block",), extra_args=NETWORK_OFF_ARGS) as (context,):
+        yield OfflineBrowser(context)
 
 
 # --------------------------------------------------------------------------- in-page helpers
@@ -191,18 +183,17 @@ def check_live_explorer(browser, site: str, chapter: str) -> list[str]:
 
 
 @pytest.mark.parametrize("chapter", EXPLORER_CHAPTERS)
-def test_explorer_runs_live(browsers, site, chapter):
+def test_explorer_runs_live(browser, site, chapter):
     if not (BUILD / "book" / f"{chapter}.html").exists():
         pytest.fail(f"book/{chapter}.html was not built")
-    problems = check_live_explorer(browsers["blocked"], site, chapter)
+    problems = check_live_explorer(browser, site, chapter)
     assert not problems, f"{chapter}:\n  " + "\n  ".join(problems)
 
 
-def test_python_outlives_a_page(browsers, site):
+def test_python_outlives_a_page(browser, site):
     """One Python for the book's pages (a SharedWorker with an extended lifetime): after a page with
     a running explorer is closed, the next page's explorer starts in the Python already running (its
     start has no "python" boot phase), and two pages open at once each drive their own explorer."""
-    browser = browsers["blocked"]
     first, second = "02_6_euler_equations", "03_2_double_pendulum"
     with browser.page(width=1300, height=1000) as (page, errors):
         page.goto(f"{site}/book/{first}.html", wait_until="load")
@@ -228,50 +219,3 @@ def test_python_outlives_a_page(browsers, site):
                 assert not error_outputs(p)
             assert not page_errors(errors + other_errors, [])
 
-
-# --------------------------------------------------------------------------- the full JupyterLab
-#: The text of the notebook's first markdown cell as drawn, once it is drawn. The cell is scrolled into
-#: view first: JupyterLab may not draw cells outside the window, and an element that is not drawn has
-#: no innerText of its own (the browser gives its textContent: the hidden editor's source too).
-FIRST_MARKDOWN_JS = """(path) => {
-  const nb = window.findTestNotebook(path);
-  const i = nb.content.widgets.findIndex(c => c.model.type === 'markdown');
-  if (i < 0) return '';
-  nb.content.scrollToItem(i);
-  return nb.content.widgets[i].node.innerText || '';
-}"""
-
-#: True once the first markdown cell is drawn as MyST: the objectives box, not its source.
-MYST_DRAWN_JS = f"""(p) => {{ const t = ({FIRST_MARKDOWN_JS})(p);
-  return t.includes('Learning objectives') && !t.includes(':class:') && !t.includes('```'); }}"""
-
-
-def myst_drawn(text: str | None) -> bool:
-    """The first markdown cell's drawn text (:data:`FIRST_MARKDOWN_JS`) shows MyST rendered."""
-    return bool(text) and "Learning objectives" in text and ":class:" not in text and "```" not in text
-
-
-#: The first numbered equation of a page of the HTML book: its id and its number, "(9.1)".
-BOOK_EQUATION = re.compile(r'id="equation-([^"]+)">\s*<span class="eqno">(\([^<]*\))')
-
-
-def book_equation(html: pathlib.Path) -> tuple[str, str] | None:
-    """The label and number, ("eq-x", "(9.1)"), of the first numbered equation of a built page."""
-    found = BOOK_EQUATION.search(html.read_text(encoding="utf-8")) if html.exists() else None
-    return found.groups() if found else None
-
-#: A labelled equation as jupyterlab-myst renders it (the element with the label's id, its number a
-#: link to itself) and the first reference to it elsewhere in the chapter (an ``{eq}``): their texts.
-#: The cell is scrolled into view first (JupyterLab may not draw cells outside the window).
-EQUATION_JS = """([path, label]) => {
-  const nb = window.findTestNotebook(path);
-  const i = nb.content.widgets.findIndex(c => c.model.type === 'markdown' &&
-      c.model.sharedModel.getSource().toLowerCase().includes('(' + label + ')'));
-  if (i < 0) return {cell: -1};
-  nb.content.scrollToItem(i);
-  const eq = nb.node.querySelector(`.myst [id="${label}"]`);
-  if (!eq) return {cell: i};
-  const own = eq.querySelector(`a[href="#${label}"]`);
-  const ref = Array.from(nb.node.querySelectorAll(`.myst a[href="#${label}"]`)).find(a => !eq.contains(a));
-  return {cell: i, number: own ? own.textContent.trim() : eq.innerText, reference: ref ? ref.textContent.trim() : null};
-}"""

@@ -40,8 +40,7 @@ import urllib.parse
 import nbformat
 import pytest
 
-from browser_helpers import ROOT, serve, unavailable
-from test_browser_live import book_equation, myst_drawn
+from browser_helpers import ROOT, book_equation, myst_drawn, serve, unavailable
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from live_chapters import chapters_of, measure_in_one_page, pick  # noqa: E402
